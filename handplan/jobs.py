@@ -1,0 +1,272 @@
+"""Job files: the YAML (or JSON line) a user writes to ask for one grasp plan.
+
+A job names a hand, an object and the contact point of each finger, and optionally a friction
+coefficient and planner options::
+
+    hand: allegro_right            # a name in robots/ or a path to a hand spec file
+    object: {shape: box, size: [0.06, 0.06, 0.06], mass: 0.2}   # com optional, shape frame [m]
+    contacts:                      # finger -> point on the surface, shape frame O [m]
+      thumb: [0.03, 0.0, 0.0]
+      index: [-0.03, 0.015, 0.0]
+      middle: [-0.03, -0.015, 0.0]
+    friction: 0.8                  # optional; omitted = unlimited friction (the theorem)
+
+Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are :class:`JobError` s
+that name the key and what is accepted. Hands and objects are validated by their own modules.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from handplan.errors import HandplanError, JobError
+
+__all__ = ["Job", "PlanOptions", "job_from_dict", "load_job", "load_yaml"]
+
+DEFAULT_CONTACT_TOLERANCE = 1e-3  # farthest a contact may be from the surface [m]
+
+JOB_KEYS = {
+    "id": "a job identifier (batches)",
+    "hand": "a hand name in robots/ or a path to a hand spec YAML",
+    "object": "{shape: box|sphere|cylinder|mesh, size|file, mass, com}",
+    "contacts": "finger -> [x, y, z] on the object surface, shape frame [m]",
+    "friction": "Coulomb friction coefficient μ ≥ 0, or omitted for unlimited friction",
+    "max_normal_force": "cap on each contact's normal force [N] (friction only)",
+    "object_position": "[x, y, z] fixed position of the object frame in W [m] (default: free)",
+    "object_yaw": "fixed yaw of the object about W's z [rad] (default: free)",
+    "contact_tolerance": "farthest a contact may be from the surface [m]",
+    "effort_limits": "joint -> limit [N·m], overriding the hand spec",
+    "ik": "{restarts: int, seed: int, collision: bool}",
+}
+IK_KEYS = {"restarts", "seed", "collision"}
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A YAML loader that rejects a mapping key written twice (PyYAML silently keeps the last)."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise JobError(
+                f"key {key!r} appears twice (lines {seen[key] + 1} and {key_node.start_mark.line + 1}); "
+                "each key, and each finger, may appear once"
+            )
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml(text: str, source: str = "<string>") -> Any:
+    """Parse YAML text strictly (duplicate keys rejected); errors name the source and line."""
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except JobError as e:
+        raise JobError(f"{source}: {e}") from None
+    except yaml.YAMLError as e:
+        raise JobError(f"{source} is not valid YAML: {e}") from None
+
+
+def _number(key: str, value: Any, *, minimum: float | None = None, strict: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise JobError(f"{key} must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise JobError(f"{key} must be finite, got {value!r}")
+    if minimum is not None and (x < minimum or (strict and x == minimum)):
+        op = ">" if strict else "≥"
+        raise JobError(f"{key} must be {op} {minimum:g}, got {value!r}")
+    return x
+
+
+def _vector(key: str, value: Any, n: int = 3) -> tuple[float, ...]:
+    if not isinstance(value, list | tuple) or len(value) != n:
+        raise JobError(f"{key} must be a list of {n} numbers, got {value!r}")
+    return tuple(_number(f"{key}[{i}]", v) for i, v in enumerate(value))
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """Planner options a job may set (all optional).
+
+    Attributes:
+        max_normal_force: cap on each contact's normal force [N], friction only.
+        object_position: fixed position of O in W [m], or None for free.
+        object_yaw: fixed yaw of O about W's z [rad], or None for free.
+        contact_tolerance: farthest a contact may be from the surface [m].
+        effort_limits: joint → limit [N·m] overriding the hand spec.
+        ik_restarts: IK restarts after the first solve; ik_seed the random seed.
+        collision: add the hand–object minimum-distance constraint where the geometry allows.
+    """
+
+    max_normal_force: float | None = None
+    object_position: tuple[float, float, float] | None = None
+    object_yaw: float | None = None
+    contact_tolerance: float = DEFAULT_CONTACT_TOLERANCE
+    effort_limits: Mapping[str, float] = field(default_factory=dict)
+    ik_restarts: int = 20
+    ik_seed: int = 0
+    collision: bool = True
+
+
+@dataclass(frozen=True)
+class Job:
+    """One plan request, validated.
+
+    Attributes:
+        hand: hand name or spec path (resolved by :func:`handplan.hands.load_hand`).
+        object: the object spec dict (validated by :func:`handplan.objects.object_from_dict`).
+        contacts: finger → (x, y, z) on the surface in the shape frame O [m], in the order written.
+        mu: friction coefficient or None.
+        options: :class:`PlanOptions`.
+        id: job identifier (batches), or None.
+        base_dir: folder relative paths (hand spec, mesh file) resolve against, or None.
+    """
+
+    hand: str
+    object: Mapping[str, Any]
+    contacts: Mapping[str, tuple[float, float, float]]
+    mu: float | None = None
+    options: PlanOptions = field(default_factory=PlanOptions)
+    id: str | None = None
+    base_dir: Path | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The job in job-file form."""
+        d: dict[str, Any] = {
+            "hand": self.hand,
+            "object": dict(self.object),
+            "contacts": {k: list(v) for k, v in self.contacts.items()},
+        }
+        if self.id is not None:
+            d = {"id": self.id, **d}
+        if self.mu is not None:
+            d["friction"] = self.mu
+        o = self.options
+        if o.max_normal_force is not None:
+            d["max_normal_force"] = o.max_normal_force
+        if o.object_position is not None:
+            d["object_position"] = list(o.object_position)
+        if o.object_yaw is not None:
+            d["object_yaw"] = o.object_yaw
+        if o.contact_tolerance != DEFAULT_CONTACT_TOLERANCE:
+            d["contact_tolerance"] = o.contact_tolerance
+        if o.effort_limits:
+            d["effort_limits"] = dict(o.effort_limits)
+        defaults = PlanOptions()
+        ik = {
+            k: v
+            for k, v, dv in (
+                ("restarts", o.ik_restarts, defaults.ik_restarts),
+                ("seed", o.ik_seed, defaults.ik_seed),
+                ("collision", o.collision, defaults.collision),
+            )
+            if v != dv
+        }
+        if ik:
+            d["ik"] = ik
+        return d
+
+
+def _int(key: str, value: Any, minimum: int = 0) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise JobError(f"{key} must be an integer ≥ {minimum}, got {value!r}")
+    return int(value)
+
+
+def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job") -> Job:
+    """Validate a job dict (from YAML, a JSON line or Python) into a :class:`Job`.
+
+    Raises:
+        JobError: not a mapping, unknown or missing keys, wrong types, NaN, an empty contact set.
+    """
+    if not isinstance(d, Mapping):
+        raise JobError(f"{source} must be a mapping with keys {sorted(JOB_KEYS)}, got {type(d).__name__}")
+    unknown = sorted(set(d) - set(JOB_KEYS))
+    if unknown:
+        listing = "; ".join(f"{k}: {v}" for k, v in JOB_KEYS.items())
+        raise JobError(f"{source}: unknown key(s) {unknown}; accepted keys are {listing}")
+    for key in ("hand", "object", "contacts"):
+        if key not in d:
+            raise JobError(f"{source}: missing required key {key!r} ({JOB_KEYS[key]})")
+    hand = d["hand"]
+    if not isinstance(hand, str) or not hand:
+        raise JobError(f"{source}: hand must be a hand name or a spec file path, got {hand!r}")
+    obj = d["object"]
+    if not isinstance(obj, Mapping):
+        raise JobError(f"{source}: object must be a mapping like {JOB_KEYS['object']}, got {obj!r}")
+    contacts_in = d["contacts"]
+    if not isinstance(contacts_in, Mapping) or not contacts_in:
+        raise JobError(f"{source}: contacts must be a non-empty mapping finger -> [x, y, z], got {contacts_in!r}")
+    contacts: dict[str, tuple[float, float, float]] = {}
+    for finger, p in contacts_in.items():
+        if not isinstance(finger, str):
+            raise JobError(f"{source}: finger names must be strings, got {finger!r}")
+        contacts[finger] = _vector(f"contacts.{finger}", p)  # type: ignore[assignment]
+    mu = None
+    if d.get("friction") is not None:
+        mu = _number("friction", d["friction"], minimum=0.0)
+    ik = d.get("ik") or {}
+    if not isinstance(ik, Mapping) or set(ik) - IK_KEYS:
+        raise JobError(f"{source}: ik must be a mapping with keys {sorted(IK_KEYS)}, got {ik!r}")
+    if "collision" in ik and not isinstance(ik["collision"], bool):
+        raise JobError(f"{source}: ik.collision must be true or false, got {ik['collision']!r}")
+    effort = d.get("effort_limits") or {}
+    if not isinstance(effort, Mapping):
+        raise JobError(f"{source}: effort_limits must be a mapping joint -> N·m, got {effort!r}")
+    options = PlanOptions(
+        max_normal_force=None
+        if d.get("max_normal_force") is None
+        else _number("max_normal_force", d["max_normal_force"], minimum=0.0, strict=True),
+        object_position=None
+        if d.get("object_position") is None
+        else _vector("object_position", d["object_position"]),  # type: ignore[arg-type]
+        object_yaw=None if d.get("object_yaw") is None else _number("object_yaw", d["object_yaw"]),
+        contact_tolerance=_number(
+            "contact_tolerance", d.get("contact_tolerance", DEFAULT_CONTACT_TOLERANCE), minimum=0.0, strict=True
+        ),
+        effort_limits={
+            str(j): _number(f"effort_limits.{j}", v, minimum=0.0, strict=True) for j, v in effort.items()
+        },
+        ik_restarts=_int("ik.restarts", ik.get("restarts", PlanOptions.ik_restarts)),
+        ik_seed=_int("ik.seed", ik.get("seed", PlanOptions.ik_seed)),
+        collision=ik.get("collision", PlanOptions.collision),
+    )
+    job_id = d.get("id")
+    if job_id is not None and not isinstance(job_id, str | int):
+        raise JobError(f"{source}: id must be a string or integer, got {job_id!r}")
+    return Job(
+        hand=hand,
+        object=dict(obj),
+        contacts=contacts,
+        mu=mu,
+        options=options,
+        id=None if job_id is None else str(job_id),
+        base_dir=None if base_dir is None else Path(base_dir),
+    )
+
+
+def load_job(path: str | Path) -> Job:
+    """Read and validate a YAML job file; relative paths in it resolve against its folder."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise JobError(f"job file {str(path)!r} does not exist") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
+        raise JobError(f"job file {str(path)!r} cannot be read: {e}") from None
+    data = load_yaml(text, source=str(path))
+    try:
+        return job_from_dict(data, base_dir=path.resolve().parent, source=str(path))
+    except HandplanError:
+        raise

@@ -1,0 +1,264 @@
+"""plan(): a hand, an object and contact points in; a PlanResult out.
+
+The arrows of the pipeline (docs/architecture.md), and nothing else::
+
+    contacts on the surface → Grasp at the COM → attitude (theorem or friction search)
+      → Drake IK (X_WO, q, base pose) → forces in W → Pinocchio torques → PlanResult
+
+Malformed input raises a :class:`~handplan.errors.HandplanError`; a plan that fails (friction infeasible,
+unreachable, torque exceeded) is a result with that status and a reason.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from handplan.errors import GraspError, HandError, JobError
+from handplan.hands import Hand, load_hand
+from handplan.jobs import Job, PlanOptions
+from handplan.objects import Shape, object_from_dict
+from handplan.results import (
+    FRICTION_INFEASIBLE,
+    IK_FAILED,
+    OK,
+    TORQUE_EXCEEDED,
+    IKReport,
+    PlanResult,
+)
+from handplan.statics import Grasp, optimal_attitude
+
+__all__ = ["plan", "plan_job", "resolve_job_hand"]
+
+
+def _as_hand(hand: Hand | str) -> Hand:
+    return hand if isinstance(hand, Hand) else load_hand(hand)
+
+
+def _as_object(obj: Shape | Mapping[str, Any], base_dir: Any = None) -> Shape:
+    if isinstance(obj, Shape):
+        return obj
+    if isinstance(obj, Mapping):
+        return object_from_dict(obj, base_dir=base_dir)
+    raise JobError(f"object must be a Shape or a mapping like {{shape: box, size: [...]}}, got {obj!r}")
+
+
+def _ordered_contacts(hand: Hand, contacts: Mapping[str, Sequence[float]] | Sequence[Any]) -> tuple[
+    tuple[str, ...], np.ndarray
+]:
+    """Finger names (in the hand's order) and their contact points (n, 3) [m]."""
+    if isinstance(contacts, Mapping):
+        pairs = list(contacts.items())
+    else:
+        try:
+            pairs = [(f, p) for f, p in contacts]
+        except (TypeError, ValueError):
+            raise JobError(
+                f"contacts must map finger -> [x, y, z] or be a list of (finger, point) pairs, got {contacts!r}"
+            ) from None
+    seen: set[str] = set()
+    for finger, _ in pairs:
+        if finger in seen:
+            raise JobError(f"finger {finger!r} is given two contacts; each finger touches the object once")
+        seen.add(finger)
+    names = hand.check_fingers([f for f, _ in pairs])
+    by_name = dict(pairs)
+    fingers = tuple(f for f in hand.fingers if f in by_name)
+    try:
+        p = np.array([by_name[f] for f in fingers], dtype=float)
+    except (TypeError, ValueError):
+        raise JobError(f"each contact must be [x, y, z] in metres, got {dict(pairs)!r}") from None
+    if p.shape != (len(names), 3):
+        raise JobError(f"each contact must be [x, y, z] in metres, got {dict(pairs)!r}")
+    bad = ~np.isfinite(p)
+    if bad.any():
+        i = int(np.argwhere(bad)[0][0])
+        raise JobError(f"contact of finger {fingers[i]!r} is {p[i].tolist()}; coordinates must be finite numbers")
+    return fingers, p
+
+
+def _collision_geometry(obj: Shape) -> Any:
+    from handplan.ik import CollisionGeometry
+
+    d = obj.to_dict()
+    kind = d["shape"]
+    if kind == "box":
+        return CollisionGeometry.box(*d["size"])
+    if kind == "sphere":
+        return CollisionGeometry.sphere(d["size"])
+    if kind == "cylinder":
+        return CollisionGeometry.cylinder(*d["size"])
+    return CollisionGeometry.convex(obj.as_trimesh().convex_hull.vertices)
+
+
+def plan(
+    hand: Hand | str,
+    obj: Shape | Mapping[str, Any],
+    contacts: Mapping[str, Sequence[float]] | Sequence[Any],
+    mu: float | None = None,
+    *,
+    options: PlanOptions | None = None,
+    base_dir: Any = None,
+) -> PlanResult:
+    """Plan a grasp: the optimal attitude, a hand configuration that realizes it, and the torques.
+
+    Args:
+        hand: a :class:`~handplan.hands.Hand`, a registered hand name or a hand spec path.
+        obj: a :class:`~handplan.objects.Shape` or its job-file dict (``{shape: box, size: [...], mass}``).
+        contacts: finger → contact point on the surface, in the shape frame O [m].
+        mu: Coulomb friction coefficient, or None for unlimited friction (the closed-form theorem).
+        options: :class:`~handplan.jobs.PlanOptions` (normal-force cap, fixed object pose, IK settings).
+        base_dir: folder that a mesh file path in ``obj`` is relative to.
+
+    Returns:
+        A :class:`~handplan.results.PlanResult` with status ok, friction_infeasible, ik_failed or
+        torque_exceeded and, when not ok, a reason.
+
+    Raises:
+        HandplanError: unknown hand or finger, malformed object, a contact off the surface, NaN, a finger
+            named twice, or contacts that do not make a prehensile grasp.
+    """
+    t0 = time.perf_counter()
+    timing: dict[str, float] = {}
+    options = options or PlanOptions()
+    hand = _as_hand(hand)
+    shape = _as_object(obj, base_dir)
+    if mu is not None and (not isinstance(mu, int | float) or isinstance(mu, bool) or not np.isfinite(mu) or mu < 0):
+        raise GraspError(f"friction coefficient mu must be a finite number ≥ 0, got {mu!r}")
+    unknown = sorted(set(options.effort_limits) - set(hand.joint_names))
+    if unknown:
+        raise HandError(f"effort_limits name unknown joint(s) {unknown}; joints are: {', '.join(hand.joint_names)}")
+    fingers, p_raw = _ordered_contacts(hand, contacts)
+    p_OC, n_O = shape.check_contacts(p_raw, tol=options.contact_tolerance, names=list(fingers))
+    com_O = np.asarray(shape.com_O, dtype=float)
+    grasp = Grasp(p_OC - com_O, n_O, mass=shape.mass)
+    theorem = optimal_attitude(grasp)
+    base: dict[str, Any] = dict(
+        hand=hand.name,
+        hand_urdf=str(hand.urdf),
+        fingers=fingers,
+        tip_frames={f: hand.tip_frame(f) for f in fingers},
+        tip_radius=hand.tip_radius,
+        object=shape.to_dict(),
+        contacts_O=p_OC,
+        normals_O=n_O,
+        com_O=com_O,
+        theorem_gravity_dir_O=theorem.gravity_dir,
+        mu=mu,
+        min_cost=grasp.min_cost,
+        effort_limits={j: hand.effort_limit(j) for j in hand.joint_names} | dict(options.effort_limits),
+    )
+
+    # Attitude: the theorem, or the search with friction cones.
+    if mu is None:
+        attitude = theorem
+        f_O = np.asarray(attitude.forces)
+        friction = None
+    else:
+        friction_options: dict[str, Any] = {}
+        if options.max_normal_force is not None:
+            friction_options["max_normal_force"] = options.max_normal_force
+        attitude = optimal_attitude(grasp, mu=mu, **friction_options)
+        friction = attitude.friction
+        if friction is None or not friction.feasible:
+            timing["attitude"] = time.perf_counter() - t0
+            why = getattr(friction, "reason", "") or "no attitude admits forces inside the friction cones"
+            return PlanResult(
+                status=FRICTION_INFEASIBLE, reason=why, gravity_dir_O=attitude.gravity_dir, timing_s=timing, **base
+            )
+        f_O = np.asarray(friction.forces)
+    g_O = np.asarray(attitude.gravity_dir)
+    base.update(gravity_dir_O=g_O, cost=float(attitude.cost), friction=None if friction is None else friction.to_dict())
+    timing["attitude"] = time.perf_counter() - t0
+
+    # Inverse kinematics (Drake).
+    from handplan.ik import get_hand_model, solve_ik
+
+    t1 = time.perf_counter()
+    model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
+    X_WO_fixed = None
+    if options.object_position is not None and options.object_yaw is not None:
+        from handplan.statics import rotation_gravity_down
+
+        X_WO_fixed = np.eye(4)
+        X_WO_fixed[:3, :3] = rotation_gravity_down(g_O, yaw=options.object_yaw)
+        X_WO_fixed[:3, 3] = options.object_position
+    ik = solve_ik(
+        model,
+        p_OC,
+        n_O,
+        g_O,
+        X_WO_fixed=X_WO_fixed,
+        p_WO=options.object_position if X_WO_fixed is None else None,
+        fingers=fingers,
+        seed=options.ik_seed,
+        restarts=options.ik_restarts,
+        collision=options.collision,
+    )
+    timing["ik"] = time.perf_counter() - t1
+    report = IKReport(
+        success=ik.success,
+        solver=ik.solver,
+        time_s=ik.time_s,
+        max_tip_error_m=ik.max_tip_error_m,
+        attitude_error_rad=ik.attitude_error_rad,
+        restarts=ik.restarts_used,
+        collision_checked=ik.collision_checked,
+    )
+    X_WO = np.asarray(ik.X_WO)
+    base.update(ik=report, X_WO=X_WO, base_X_W=np.asarray(ik.X_WB), q=dict(ik.q))
+    if not ik.success:
+        timing["total"] = time.perf_counter() - t0
+        return PlanResult(status=IK_FAILED, reason=ik.reason or "inverse kinematics failed", timing_s=timing, **base)
+
+    # Forces into W, torques (Pinocchio).
+    from handplan.torques import hold_torques
+
+    t2 = time.perf_counter()
+    R_WO = X_WO[:3, :3]
+    f_W = f_O @ R_WO.T  # (n, 3)
+    p_WC = (p_OC @ R_WO.T) + X_WO[:3, 3]  # (n, 3) contact points in W
+    tq = hold_torques(
+        hand, ik.q, np.asarray(ik.X_WB), f_W, p_WC=p_WC, fingers=fingers, effort_limits=options.effort_limits
+    )
+    timing["torques"] = time.perf_counter() - t2
+    timing["total"] = time.perf_counter() - t0
+    base.update(
+        forces_W=f_W,
+        torques=dict(tq.torques),
+        effort_limits=dict(tq.limits),
+        wrist_wrench_W=None if tq.wrist_wrench_W is None else np.asarray(tq.wrist_wrench_W),
+    )
+    if not tq.within_limits:
+        j = tq.worst_joint
+        return PlanResult(
+            status=TORQUE_EXCEEDED,
+            reason=(
+                f"joint {j!r} needs {abs(tq.torques[j]):.3g} N·m to hold the grasp but its limit is "
+                f"{tq.limits[j]:.3g} N·m ({abs(tq.torques[j]) / tq.limits[j]:.0%} of it)"
+            ),
+            timing_s=timing,
+            **base,
+        )
+    return PlanResult(status=OK, timing_s=timing, **base)
+
+
+def resolve_job_hand(job: Job) -> Hand:
+    """The job's hand: a registered name, or a spec path relative to the job file's folder."""
+    from handplan.hands import hand_names
+
+    if job.hand in hand_names() or job.base_dir is None:
+        return load_hand(job.hand)
+    candidate = job.base_dir / job.hand
+    return load_hand(candidate if candidate.exists() else job.hand)
+
+
+def plan_job(job: Job) -> PlanResult:
+    """Plan a validated :class:`~handplan.jobs.Job`."""
+    return plan(
+        resolve_job_hand(job), job.object, job.contacts, job.mu, options=job.options, base_dir=job.base_dir
+    )
+

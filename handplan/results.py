@@ -1,0 +1,206 @@
+"""PlanResult: everything one grasp plan found, and its JSON schema (docs/results.md).
+
+A plan either succeeds (status ``ok``) or fails with a status and a plain-language reason; both are
+results, never exceptions. ``to_dict()`` is the documented JSON schema, ``from_dict()`` reads it back.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from handplan.errors import JobError
+
+__all__ = ["SCHEMA_VERSION", "STATUSES", "IKReport", "PlanResult", "read_result", "write_result"]
+
+SCHEMA_VERSION = 1
+OK = "ok"
+IK_FAILED = "ik_failed"
+TORQUE_EXCEEDED = "torque_exceeded"
+FRICTION_INFEASIBLE = "friction_infeasible"
+INVALID = "invalid"
+STATUSES = (OK, IK_FAILED, TORQUE_EXCEEDED, FRICTION_INFEASIBLE, INVALID)
+
+
+def _jsonable(x: Any) -> Any:
+    """Numpy arrays and scalars to lists and floats; non-finite floats to None (JSON has no NaN)."""
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return _jsonable(x.item())
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+@dataclass(frozen=True)
+class IKReport:
+    """How the inverse kinematics went.
+
+    Attributes:
+        success: the solver converged and forward kinematics confirms the contacts and attitude.
+        solver: the solver's name (e.g. "SNOPT").
+        time_s: wall time of the IK solve [s], restarts included.
+        max_tip_error_m: largest distance between a fingertip centre and its target, by FK [m].
+        attitude_error_rad: angle between W's −z and the gravity direction carried by the object [rad].
+        restarts: solves tried beyond the first.
+        collision_checked: the hand–object minimum-distance constraint held in the returned solution.
+    """
+
+    success: bool = False
+    solver: str = ""
+    time_s: float = 0.0
+    max_tip_error_m: float = math.nan
+    attitude_error_rad: float = math.nan
+    restarts: int = 0
+    collision_checked: bool = False
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of :func:`handplan.plan`.
+
+    Frames: W world (z up), O the object's shape frame, B the hand's URDF root. Lists are in finger order.
+
+    Attributes:
+        status: one of ok, ik_failed, torque_exceeded, friction_infeasible, invalid.
+        reason: why the plan is not ok ("" when ok).
+        hand: the hand's name; hand_urdf the absolute path of the URDF used.
+        fingers: finger names in order; tip_frames finger → fingertip frame; tip_radius [m].
+        object: the object spec (job-file form).
+        contacts_O: (n, 3) contact points on the surface, in O [m]; normals_O (n, 3) outward unit normals.
+        com_O: (3,) centre of mass in O [m].
+        gravity_dir_O: (3,) the chosen attitude: the direction gravity points, in O.
+        theorem_gravity_dir_O: (3,) the closed form's direction (equal to gravity_dir_O without friction).
+        mu: friction coefficient, or None for unlimited friction.
+        cost: Σ‖f_i‖² at the chosen attitude [N²]; min_cost the theorem's bound (m g)²/n [N²].
+        X_WO: (4, 4) pose of O in W; base_X_W (4, 4) pose of the URDF root in W (fixed bases too).
+        q: joint name → position [rad or m] of the hand's movable joints.
+        forces_W: (n, 3) force of each finger on the object, in W [N].
+        torques: joint → torque holding the grasp [N·m]; effort_limits joint → limit [N·m].
+        wrist_wrench_W: for a floating hand, the wrench [N, N·m] the wrist applies to the palm, in W, about
+            the palm origin; None for fixed bases.
+        friction: the friction solution's numbers (normal forces, friction use, …), or None.
+        ik: an :class:`IKReport`.
+        timing_s: stage → wall time [s].
+    """
+
+    status: str
+    reason: str = ""
+    hand: str = ""
+    hand_urdf: str = ""
+    fingers: tuple[str, ...] = ()
+    tip_frames: dict[str, str] = field(default_factory=dict)
+    tip_radius: float = math.nan
+    object: dict[str, Any] = field(default_factory=dict)
+    contacts_O: list[list[float]] = field(default_factory=list)
+    normals_O: list[list[float]] = field(default_factory=list)
+    com_O: list[float] = field(default_factory=list)
+    gravity_dir_O: list[float] = field(default_factory=list)
+    theorem_gravity_dir_O: list[float] = field(default_factory=list)
+    mu: float | None = None
+    cost: float = math.nan
+    min_cost: float = math.nan
+    X_WO: list[list[float]] = field(default_factory=list)
+    base_X_W: list[list[float]] = field(default_factory=list)
+    q: dict[str, float] = field(default_factory=dict)
+    forces_W: list[list[float]] = field(default_factory=list)
+    torques: dict[str, float] = field(default_factory=dict)
+    effort_limits: dict[str, float] = field(default_factory=dict)
+    wrist_wrench_W: list[float] | None = None
+    friction: dict[str, Any] | None = None
+    ik: IKReport = field(default_factory=IKReport)
+    timing_s: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status must be one of {', '.join(STATUSES)}, got {self.status!r}")
+        # Store plain lists/floats so the result is immutable in practice and JSON-ready.
+        for name in (
+            "contacts_O", "normals_O", "com_O", "gravity_dir_O", "theorem_gravity_dir_O",
+            "X_WO", "base_X_W", "forces_W", "wrist_wrench_W",
+        ):
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray):
+                object.__setattr__(self, name, value.tolist())
+        object.__setattr__(self, "fingers", tuple(self.fingers))
+
+    @property
+    def ok(self) -> bool:
+        """True when the plan succeeded."""
+        return self.status == OK
+
+    @property
+    def torque_usage(self) -> dict[str, float]:
+        """joint → |τ| / limit [-] (1 means at the limit)."""
+        return {
+            j: abs(t) / self.effort_limits[j] if self.effort_limits.get(j) else math.inf
+            for j, t in self.torques.items()
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON schema of a plan result (docs/results.md)."""
+        d = asdict(self)
+        d["fingers"] = list(self.fingers)
+        d["schema_version"] = SCHEMA_VERSION
+        return _jsonable(d)
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The result as JSON text."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PlanResult:
+        """Read a result back from :meth:`to_dict`'s form."""
+        if not isinstance(d, dict) or "status" not in d:
+            raise JobError("a plan result must be a JSON object with a 'status' key")
+        d = dict(d)
+        d.pop("schema_version", None)
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise JobError(f"unknown keys in plan result: {unknown}; accepted: {sorted(known)}")
+        ik = d.pop("ik", None) or {}
+        for k in ("max_tip_error_m", "attitude_error_rad"):
+            if ik.get(k) is None:
+                ik[k] = math.nan
+        for k in ("tip_radius", "cost", "min_cost"):
+            if k in d and d[k] is None:
+                d[k] = math.nan
+        return cls(ik=IKReport(**ik), **d)
+
+    @classmethod
+    def invalid(cls, reason: str, **known: Any) -> PlanResult:
+        """A result for input that could not be planned at all (used by the CLI and batches)."""
+        return cls(status=INVALID, reason=reason, **known)
+
+
+def write_result(result: PlanResult, path: str | Path) -> Path:
+    """Write result.json atomically (a temporary file renamed into place)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(result.to_json() + "\n")
+    tmp.replace(path)
+    return path
+
+
+def read_result(path: str | Path) -> PlanResult:
+    """Read a result.json written by :func:`write_result` or ``handplan plan``."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise JobError(f"result file {str(path)!r} does not exist") from None
+    except json.JSONDecodeError as e:
+        raise JobError(f"result file {str(path)!r} is not valid JSON: {e}") from None
+    return PlanResult.from_dict(data)

@@ -1,0 +1,81 @@
+"""Job parsing: strict, every mistake named; round trip of the job form."""
+
+import math
+
+import pytest
+
+from handplan.errors import HandplanError, JobError
+from handplan.jobs import job_from_dict, load_job, load_yaml
+
+GOOD = """
+hand: allegro_right
+object: {shape: box, size: [0.06, 0.06, 0.06], mass: 0.2}
+contacts:
+  thumb: [0.03, 0.0, 0.0]
+  index: [-0.03, 0.015, 0.0]
+friction: 0.8
+"""
+
+
+def test_good_job_parses_in_written_order(tmp_path):
+    path = tmp_path / "job.yaml"
+    path.write_text(GOOD)
+    job = load_job(path)
+    assert job.hand == "allegro_right"
+    assert list(job.contacts) == ["thumb", "index"]
+    assert job.contacts["index"] == (-0.03, 0.015, 0.0)
+    assert job.mu == 0.8
+    assert job.base_dir == tmp_path.resolve()
+
+
+def test_round_trip_of_the_job_form():
+    job = job_from_dict(load_yaml(GOOD) | {"id": "a1", "ik": {"restarts": 3}, "object_yaw": 0.5})
+    again = job_from_dict(job.to_dict())
+    assert again == job
+
+
+def test_duplicate_finger_is_named_with_lines():
+    text = GOOD.replace("  index: [-0.03, 0.015, 0.0]", "  thumb: [-0.03, 0.015, 0.0]")
+    with pytest.raises(JobError, match=r"'thumb' appears twice \(lines 5 and 6\)"):
+        load_yaml(text, "job.yaml")
+
+
+@pytest.mark.parametrize(
+    ("patch", "needle"),
+    [
+        ({"frction": 0.8}, "unknown key(s) ['frction']"),
+        ({"friction": -1}, "friction must be ≥ 0, got -1"),
+        ({"friction": math.nan}, "friction must be finite"),
+        ({"friction": "high"}, "friction must be a number, got 'high'"),
+        ({"contacts": {"thumb": [0.0, math.inf, 0.0]}}, "contacts.thumb[1] must be finite"),
+        ({"contacts": {"thumb": [0.0, 0.0]}}, "contacts.thumb must be a list of 3 numbers"),
+        ({"contacts": {}}, "contacts must be a non-empty mapping"),
+        ({"hand": 3}, "hand must be a hand name"),
+        ({"object": "box"}, "object must be a mapping"),
+        ({"max_normal_force": 0}, "max_normal_force must be > 0"),
+        ({"ik": {"restart": 3}}, "ik must be a mapping with keys"),
+        ({"ik": {"restarts": -1}}, "ik.restarts must be an integer ≥ 0, got -1"),
+        ({"effort_limits": {"joint_0.0": "big"}}, "effort_limits.joint_0.0 must be a number"),
+    ],
+)
+def test_bad_jobs_raise_job_error_naming_the_value(patch, needle):
+    d = load_yaml(GOOD) | patch
+    with pytest.raises(JobError) as e:
+        job_from_dict(d)
+    assert needle in str(e.value)
+    assert isinstance(e.value, HandplanError) and isinstance(e.value, ValueError)
+
+
+def test_missing_key_and_malformed_yaml(tmp_path):
+    d = load_yaml(GOOD)
+    del d["contacts"]
+    with pytest.raises(JobError, match="missing required key 'contacts'"):
+        job_from_dict(d)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("hand: [unclosed\n")
+    with pytest.raises(JobError, match="is not valid YAML"):
+        load_job(bad)
+    with pytest.raises(JobError, match="does not exist"):
+        load_job(tmp_path / "nope.yaml")
+    with pytest.raises(JobError, match="must be a mapping"):
+        job_from_dict([1, 2, 3])
