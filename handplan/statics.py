@@ -92,7 +92,7 @@ def _as_points(name: str, value: Any, dim: int | None = None) -> Array:
     bad = ~np.isfinite(a)
     if bad.any():
         i, j = np.argwhere(bad)[0]
-        raise GraspError(f"{name}[{i}][{j}] is {a[i, j]!r}; every coordinate must be a finite number")
+        raise GraspError(f"{name}[{i}][{j}] is {float(a[i, j])!r}; every coordinate must be a finite number")
     return a
 
 
@@ -520,6 +520,76 @@ class BatchAttitude:
     prehensile: NDArray[np.bool_]
 
 
+BATCH_CHUNK = 8192  # grasps per chunk of the three-contact fast path: its work arrays stay in cache
+
+
+def _batch_three_contacts(p: Array) -> tuple[Array, NDArray[np.bool_], NDArray[np.bool_]]:
+    """The theorem for (B, 3, 3) contacts: gravity directions, prehensile and degenerate masks.
+
+    Three contacts are prehensile when they are finite and not collinear: |a × b|² > tol² |a|² |b|² with
+    a = p₁ − p₀, b = p₂ − p₀ (NaN and inf fail every comparison, so they are flagged too). The direction is
+    −s/|s| with s = p₀ + p₁ + p₂ = 3c. Work is done in cache-sized chunks on preallocated buffers, with
+    the nine coordinates as strided rows: one pass, no (B, ...) temporaries.
+    """
+    B = p.shape[0]
+    g = np.empty((B, 3))
+    ok = np.empty(B, dtype=bool)
+    degenerate = np.empty(B, dtype=bool)
+    w = np.empty((16, min(BATCH_CHUNK, B)))
+    with np.errstate(all="ignore"):  # NaN/inf rows are flagged by the comparisons below
+        _three_contact_chunks(p, g, ok, degenerate, w)
+    degenerate &= ok
+    return g, ok, degenerate
+
+
+def _three_contact_chunks(p: Array, g: Array, ok: NDArray[np.bool_], degenerate: NDArray[np.bool_], w: Array) -> None:
+    B = p.shape[0]
+    for start in range(0, B, BATCH_CHUNK):
+        stop = min(start + BATCH_CHUNK, B)
+        k = stop - start
+        P = p[start:stop].reshape(k, 9).T  # (9, k) view: rows x0 y0 z0 x1 y1 z1 x2 y2 z2
+        sx, sy, sz, ax, ay, az, bx, by, bz, cx, cy, cz, cc, aa, bb, t = (w[i, :k] for i in range(16))
+        np.add(P[0], P[3], out=sx)
+        sx += P[6]
+        np.add(P[1], P[4], out=sy)
+        sy += P[7]
+        np.add(P[2], P[5], out=sz)
+        sz += P[8]
+        np.subtract(P[3], P[0], out=ax)
+        np.subtract(P[4], P[1], out=ay)
+        np.subtract(P[5], P[2], out=az)
+        np.subtract(P[6], P[0], out=bx)
+        np.subtract(P[7], P[1], out=by)
+        np.subtract(P[8], P[2], out=bz)
+        for out, u1, v2, u2, v1 in ((cx, ay, bz, az, by), (cy, az, bx, ax, bz), (cz, ax, by, ay, bx)):
+            np.multiply(u1, v2, out=out)
+            np.multiply(u2, v1, out=t)
+            out -= t
+        for out, (u, v, r) in ((cc, (cx, cy, cz)), (aa, (ax, ay, az)), (bb, (bx, by, bz))):
+            np.multiply(u, u, out=out)
+            np.multiply(v, v, out=t)
+            out += t
+            np.multiply(r, r, out=t)
+            out += t
+        np.add(aa, bb, out=t)
+        t *= DEGENERATE_TOL**2  # |s|² at or below this: the centroid is at the COM
+        aa *= bb
+        aa *= RANK_TOL**2
+        np.greater(cc, aa, out=ok[start:stop])
+        np.multiply(sx, sx, out=cc)
+        np.multiply(sy, sy, out=bb)
+        cc += bb
+        np.multiply(sz, sz, out=bb)
+        cc += bb
+        np.less_equal(cc, t, out=degenerate[start:stop])
+        np.sqrt(cc, out=cc)
+        np.divide(-1.0, cc, out=cc)
+        G = g[start:stop]
+        np.multiply(sx, cc, out=G[:, 0])
+        np.multiply(sy, cc, out=G[:, 1])
+        np.multiply(sz, cc, out=G[:, 2])
+
+
 def optimal_attitude_batch(
     contacts: ArrayLike, mass: ArrayLike = 1.0, gravity: float = DEFAULT_GRAVITY
 ) -> BatchAttitude:
@@ -537,6 +607,21 @@ def optimal_attitude_batch(
     B, n, d = p.shape
     gravity = _check_positive("gravity", gravity)
     m = np.broadcast_to(np.asarray(mass, dtype=float), (B,))
+    if n == 3 and d == 3 and B > 0:
+        g, ok, degenerate = _batch_three_contacts(np.ascontiguousarray(p))
+        if m.ndim and m.strides[0] != 0:  # per-grasp masses
+            ok &= np.isfinite(m) & (m > 0)
+        elif not (math.isfinite(float(m[0])) and m[0] > 0):
+            ok[:] = False
+        fix = np.flatnonzero(degenerate)
+        g[fix] = (0.0, 0.0, -1.0)
+        cost = (m * gravity) ** 2 / n
+        bad = np.flatnonzero(~ok)
+        if bad.size:
+            g[bad] = np.nan
+            cost = cost.copy()
+            cost[bad] = np.nan
+        return BatchAttitude(g, cost, degenerate, ok)
     c = p.mean(axis=1)
     q = p - c[:, None, :]
     ok = _batch_prehensile(p, q, _batch_second_moment(q)) & np.isfinite(m) & (m > 0)
