@@ -149,7 +149,7 @@ def plan(
         theorem_gravity_dir_O=theorem.gravity_dir,
         mu=mu,
         min_cost=grasp.min_cost,
-        effort_limits={j: hand.effort_limit(j) for j in hand.joint_names} | dict(options.effort_limits),
+        effort_limits=hand.effort_limits() | dict(options.effort_limits),
     )
 
     # Attitude: the theorem, or the search with friction cones.
@@ -215,21 +215,21 @@ def plan(
         return PlanResult(status=IK_FAILED, reason=ik.reason or "inverse kinematics failed", timing_s=timing, **base)
 
     # Forces into W, torques (Pinocchio).
-    from handplan.torques import hold_torques
+    from handplan.torques import contact_points_in_tips, hold_torques
 
     t2 = time.perf_counter()
     R_WO = X_WO[:3, :3]
-    f_W = f_O @ R_WO.T  # (n, 3)
-    p_WC = (p_OC @ R_WO.T) + X_WO[:3, 3]  # (n, 3) contact points in W
-    tq = hold_torques(
-        hand, ik.q, np.asarray(ik.X_WB), f_W, p_WC=p_WC, fingers=fingers, effort_limits=options.effort_limits
-    )
+    f_W = f_O @ R_WO.T  # (n, 3) force of each finger on the object, in W
+    n_W = np.asarray(n_O) @ R_WO.T  # (n, 3)
+    X_WB = np.asarray(ik.X_WB)
+    p_TC = contact_points_in_tips(hand, ik.q, X_WB, n_W, fingers=fingers)  # (n, 3) contacts in the tips
+    tq = hold_torques(hand, ik.q, X_WB, f_W, p_TC, fingers=fingers, effort_limits=options.effort_limits)
     timing["torques"] = time.perf_counter() - t2
     timing["total"] = time.perf_counter() - t0
     base.update(
         forces_W=f_W,
-        torques=dict(tq.torques),
-        effort_limits=dict(tq.limits),
+        torques=dict(tq.torque),
+        effort_limits=dict(tq.limit),
         wrist_wrench_W=None if tq.wrist_wrench_W is None else np.asarray(tq.wrist_wrench_W),
     )
     if not tq.within_limits:
@@ -237,8 +237,8 @@ def plan(
         return PlanResult(
             status=TORQUE_EXCEEDED,
             reason=(
-                f"joint {j!r} needs {abs(tq.torques[j]):.3g} N·m to hold the grasp but its limit is "
-                f"{tq.limits[j]:.3g} N·m ({abs(tq.torques[j]) / tq.limits[j]:.0%} of it)"
+                f"joint {j!r} needs {abs(tq.torque[j]):.3g} N·m to hold the grasp but its limit is "
+                f"{tq.limit[j]:.3g} N·m ({tq.usage[j]:.0%} of it)"
             ),
             timing_s=timing,
             **base,

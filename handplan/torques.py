@@ -1,0 +1,290 @@
+"""Joint torques that hold a grasp, by Pinocchio, checked against the effort limits.
+
+Static equilibrium of the hand, with f_i the force finger i applies ON the object (so −f_i acts on the
+finger at the contact point C_i)::
+
+    τ = g(q) + Σ_i J_i(q)ᵀ f_i
+
+where g(q) is the generalized gravity force (the torque that holds the hand's own weight) and J_i the
+(3, nv) translational Jacobian, world-aligned, of the point C_i fixed to fingertip link T_i. The contact
+point is on the tip sphere: ``p_TC = R_TW·(−r·n_i)`` from the tip centre, expressed in T.
+
+Pinocchio (``pinocchio``) is imported here only, on first use. One model + data pair is built per hand
+and reused. Every hand gets a free-flyer root joint: for a floating hand it is the palm, whose 6
+generalized forces are the wrench the wrist must supply; for a fixed base it is set to the mount pose
+``X_WB`` and its 6 entries are the reaction at the mount (not reported). Joints are matched by name
+(Pinocchio and Drake order them differently).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from handplan.errors import GraspError, HandError
+from handplan.statics import DEFAULT_GRAVITY
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.hands import Hand
+
+__all__ = ["PinocchioModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
+
+Array = NDArray[np.float64]
+
+ROOT_JOINT_NAME = "root_joint"  # Pinocchio's name of the added free-flyer
+BASE_DOFS = 6  # free-flyer velocity dimension (linear, angular)
+
+
+def _readonly(a: ArrayLike) -> Array:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class TorqueResult:
+    """Joint torques holding a grasp, and their use of the effort limits.
+
+    Attributes:
+        joints: the hand's movable joints (Pinocchio order).
+        torque: joint -> τ [N·m] (revolute) or [N] (prismatic): gravity plus contact forces.
+        g_q: joint -> the gravity part g(q) of τ [N·m] or [N].
+        limit: joint -> effort limit [N·m] or [N] (``hand.effort_limit`` over the URDF's).
+        margin: joint -> limit − |τ| [N·m] or [N] (negative when exceeded).
+        usage: joint -> |τ| / limit [-] (1 at the limit).
+        within_limits: every |τ| ≤ limit.
+        worst_joint: the joint of largest usage.
+        wrist_wrench_W: (6,) for a floating hand, the wrench the wrist applies ON the palm to hold the hand
+            still: force [N] then moment [N·m] about the palm (URDF root B) origin, both expressed in W;
+            None for a fixed base.
+        wrist_gravity_W: (6,) the part of ``wrist_wrench_W`` that holds the hand's own weight; None for a
+            fixed base.
+    """
+
+    joints: tuple[str, ...]
+    torque: Mapping[str, float]
+    g_q: Mapping[str, float]
+    limit: Mapping[str, float]
+    margin: Mapping[str, float]
+    usage: Mapping[str, float]
+    within_limits: bool
+    worst_joint: str
+    wrist_wrench_W: Array | None
+    wrist_gravity_W: Array | None
+
+    @property
+    def max_usage(self) -> float:
+        """Largest |τ| / limit over the joints [-]."""
+        return float(self.usage[self.worst_joint]) if self.joints else 0.0
+
+
+class PinocchioModel:
+    """A hand's Pinocchio model (free-flyer root) and data, built once per hand.
+
+    Attributes:
+        hand: the :class:`handplan.hands.Hand`.
+        model, data: Pinocchio's model and data.
+        joint_names: the hand's movable joints in Pinocchio order.
+        idx_q, idx_v: joint name -> index into q / v (1-DoF joints).
+        tip_frame_ids: finger -> Pinocchio frame id of its tip link.
+        urdf_effort: joint name -> the URDF's effort limit as Pinocchio read it.
+    """
+
+    def __init__(self, hand: Hand) -> None:
+        import pinocchio as pin
+
+        self.hand = hand
+        self._lock = threading.Lock()
+        try:
+            self.model = pin.buildModelFromXML(hand.resolved_urdf_xml(), pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError) as exc:  # pragma: no cover - a registered hand parses
+            raise HandError(f"Pinocchio cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}") \
+                from exc
+        self.data = self.model.createData()
+        m = self.model
+        self.idx_q: dict[str, int] = {}
+        self.idx_v: dict[str, int] = {}
+        self.urdf_effort: dict[str, float] = {}
+        names = []
+        for jid in range(1, m.njoints):
+            name = m.names[jid]
+            if name == ROOT_JOINT_NAME:
+                continue
+            if m.nvs[jid] != 1:
+                raise HandError(f"hand {hand.name!r}: joint {name!r} has {m.nvs[jid]} DoFs; only 1-DoF "
+                                "joints are supported after the root")
+            names.append(name)
+            self.idx_q[name] = int(m.idx_qs[jid])
+            self.idx_v[name] = int(m.idx_vs[jid])
+            self.urdf_effort[name] = float(m.effortLimit[m.idx_vs[jid]])
+        self.joint_names = tuple(names)
+        self.tip_frame_ids = {}
+        for f in hand.fingers:
+            link = hand.tip_frames[f]
+            if not m.existFrame(link):
+                raise HandError(f"hand {hand.name!r} finger {f!r}: tip frame {link!r} is not in its URDF")
+            self.tip_frame_ids[f] = m.getFrameId(link)
+        self.limits = {j: float(hand.effort_limit(j, self.urdf_effort[j])) for j in self.joint_names}
+
+    def q_vector(self, q: Mapping[str, float], X_WB: ArrayLike) -> Array:
+        """Pinocchio's (nq,) configuration: the free-flyer at X_WB and joints by name (others nominal)."""
+        import pinocchio as pin
+
+        X = np.asarray(X_WB, dtype=float)
+        if X.shape != (4, 4):
+            raise GraspError(f"X_WB must be a 4x4 pose, got shape {X.shape}")
+        qv = np.zeros(self.model.nq)
+        qv[:7] = pin.SE3ToXYZQUAT(pin.SE3(X[:3, :3], X[:3, 3]))
+        for name in self.joint_names:
+            qv[self.idx_q[name]] = self.hand.nominal_position(name)
+        for name, value in q.items():
+            if name not in self.idx_q:
+                raise HandError(f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
+                                f"{', '.join(self.joint_names)}")
+            qv[self.idx_q[name]] = float(value)
+        return qv
+
+    def contact_jacobian(self, qv: Array, finger: str, p_TC: ArrayLike) -> Array:
+        """(3, nv) world-aligned translational Jacobian of the point p_TC [m] fixed in finger's tip frame.
+
+        Requires ``pin.computeJointJacobians`` and ``pin.updateFramePlacements`` at qv (done by callers).
+        """
+        import pinocchio as pin
+
+        fid = self.tip_frame_ids[finger]
+        J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        # J: (6, nv), linear rows first
+        R_WT = self.data.oMf[fid].rotation
+        r = R_WT @ np.asarray(p_TC, dtype=float)  # (3,) offset of C from the tip origin, in W
+        rx = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        return J[:3] - rx @ J[3:]  # v_C = v_T + ω × r
+
+
+_CACHE: dict[int, tuple[Any, PinocchioModel]] = {}
+_CACHE_LOCK = threading.Lock()
+
+
+def get_pinocchio_model(hand: Hand) -> PinocchioModel:
+    """Return the cached :class:`PinocchioModel` of ``hand`` (built on first use)."""
+    with _CACHE_LOCK:
+        entry = _CACHE.get(id(hand))
+        if entry is None or entry[0] is not hand:
+            entry = (hand, PinocchioModel(hand))
+            _CACHE[id(hand)] = entry
+        return entry[1]
+
+
+def hold_torques(
+    hand: Hand,
+    q: Mapping[str, float],
+    X_WB: ArrayLike,
+    f_W: ArrayLike,
+    p_TC: ArrayLike,
+    *,
+    fingers: tuple[str, ...] | list[str] | None = None,
+    gravity: float = DEFAULT_GRAVITY,
+    effort_limits: Mapping[str, float] | None = None,
+) -> TorqueResult:
+    """Joint torques τ = g(q) + Σ J_iᵀ f_i that hold the hand still while it applies the contact forces.
+
+    Args:
+        hand: a :class:`handplan.hands.Hand`.
+        q: joint name -> position [rad] or [m]; joints not given take their nominal value.
+        X_WB: (4, 4) pose of the hand base B (URDF root) in W: the palm for a floating hand, the mount
+            for a fixed base.
+        f_W: (n, 3) force finger i applies ON the object, expressed in W [N].
+        p_TC: (n, 3) contact point of finger i in its tip frame T_i [m] (``R_TW·(−r·n_W)`` on a sphere).
+        fingers: the finger of each row (default the hand's first n fingers).
+        gravity: magnitude of the gravitational acceleration along −ẑ_W [m/s²].
+        effort_limits: joint -> limit [N·m] or [N] overriding the hand's (e.g. a job's overrides).
+
+    Returns:
+        A :class:`TorqueResult`.
+
+    Raises:
+        GraspError: malformed forces or contact points, or an unknown finger.
+        HandError: an unknown joint name in ``q``.
+    """
+    import pinocchio as pin
+
+    f = np.asarray(f_W, dtype=float)
+    p = np.asarray(p_TC, dtype=float)
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise GraspError(f"f_W must have shape (n, 3), got {f.shape}")
+    if p.shape != f.shape:
+        raise GraspError(f"p_TC must have the shape of f_W {f.shape}, got {p.shape}")
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(p))):
+        raise GraspError("f_W and p_TC must be finite")
+    if not (math.isfinite(gravity) and gravity >= 0):
+        raise GraspError(f"gravity must be a finite magnitude >= 0 [m/s²], got {gravity!r}")
+    fingers_t = tuple(hand.fingers[: f.shape[0]]) if fingers is None else tuple(fingers)
+    if len(fingers_t) != f.shape[0]:
+        raise GraspError(f"{f.shape[0]} forces but {len(fingers_t)} fingers {fingers_t}")
+    for name in fingers_t:
+        if name not in hand.fingers:
+            raise GraspError(f"unknown finger {name!r}; fingers of {hand.name} are: "
+                             f"{', '.join(hand.fingers)}")
+
+    pm = get_pinocchio_model(hand)
+    with pm._lock:
+        model, data = pm.model, pm.data
+        qv = pm.q_vector(q, X_WB)
+        model.gravity.linear = np.array([0.0, 0.0, -gravity])
+        g = np.array(pin.computeGeneralizedGravity(model, data, qv))  # (nv,)
+        pin.computeJointJacobians(model, data, qv)
+        pin.updateFramePlacements(model, data)
+        tau_c = np.zeros(model.nv)
+        for i, name in enumerate(fingers_t):
+            tau_c += pm.contact_jacobian(qv, name, p[i]).T @ f[i]
+        R_WB = np.asarray(X_WB, dtype=float)[:3, :3]
+
+    tau = g + tau_c  # (nv,)
+    names = pm.joint_names
+    torque = {j: float(tau[pm.idx_v[j]]) for j in names}
+    g_q = {j: float(g[pm.idx_v[j]]) for j in names}
+    limit = dict(pm.limits)
+    for j, value in (effort_limits or {}).items():
+        if j not in limit:
+            raise HandError(f"effort limit given for unknown joint {j!r}; joints are: {', '.join(names)}")
+        limit[j] = float(value)
+    margin = {j: limit[j] - abs(torque[j]) for j in names}
+    usage = {j: (abs(torque[j]) / limit[j] if limit[j] > 0 else math.inf) for j in names}
+    worst = max(names, key=usage.__getitem__) if names else ""
+    wrench = wrench_g = None
+    if hand.floating:
+        # Free-flyer generalized forces: [force; moment] in B about B's origin.
+        wrench = _readonly(np.concatenate([R_WB @ tau[:3], R_WB @ tau[3:6]]))
+        wrench_g = _readonly(np.concatenate([R_WB @ g[:3], R_WB @ g[3:6]]))
+    return TorqueResult(
+        joints=names, torque=torque, g_q=g_q, limit=limit, margin=margin, usage=usage,
+        within_limits=all(abs(torque[j]) <= limit[j] for j in names), worst_joint=worst,
+        wrist_wrench_W=wrench, wrist_gravity_W=wrench_g)
+
+
+def contact_points_in_tips(hand: Hand, q: Mapping[str, float], X_WB: ArrayLike, n_W: ArrayLike,
+                           fingers: tuple[str, ...] | list[str] | None = None) -> Array:
+    """(n, 3) contact points p_TC [m] on the tip spheres: −r·n_i from each tip centre, in the tip frame.
+
+    Args:
+        hand: the hand.
+        q: joint name -> position.
+        X_WB: (4, 4) base pose in W.
+        n_W: (n, 3) outward object normals at the contacts, in W.
+        fingers: the finger of each row (default the hand's first n fingers).
+    """
+    import pinocchio as pin
+
+    n = np.asarray(n_W, dtype=float)
+    fingers_t = tuple(hand.fingers[: n.shape[0]]) if fingers is None else tuple(fingers)
+    pm = get_pinocchio_model(hand)
+    with pm._lock:
+        qv = pm.q_vector(q, X_WB)
+        pin.framesForwardKinematics(pm.model, pm.data, qv)
+        R = [pm.data.oMf[pm.tip_frame_ids[f]].rotation.copy() for f in fingers_t]
+    return np.array([R[i].T @ (-hand.tip_radius * n[i] / np.linalg.norm(n[i])) for i in range(len(R))])
