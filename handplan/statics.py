@@ -344,7 +344,8 @@ def paper_angles(g_O: ArrayLike) -> dict[str, float]:
     g = g / np.linalg.norm(g)
     if g.shape == (2,):
         return {"theta": math.atan2(-g[0], -g[1])}
-    return {"phi": math.acos(max(-1.0, min(1.0, -g[2]))), "theta": math.atan2(g[1], g[0])}
+    # atan2 rather than acos(−g_z): accurate near φ = 0 and φ = π too
+    return {"phi": math.atan2(math.hypot(g[0], g[1]), -g[2]), "theta": math.atan2(g[1], g[0])}
 
 
 def gravity_dir_from_angles(**angles: float) -> Array:
