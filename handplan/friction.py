@@ -1,0 +1,876 @@
+"""Contact forces inside Coulomb friction cones, and the attitude that minimizes them.
+
+With friction the fingers can only push, and only within their cones. For a gravity direction ĝ (in O) the
+contact forces solve the second-order cone program (SOCP)::
+
+    minimize    Σ ‖f_i‖²                                   [N²]
+    subject to  G f = −m g [ĝ; 0]                          (static equilibrium about the COM)
+                f_n,i = −f_i·n_i ≥ 0                       (n_i the OUTWARD normal: the finger pushes in)
+                ‖f_i + f_n,i n_i‖ ≤ μ f_n,i                (tangential part inside the cone)
+                f_n,i ≤ f_max,i                            (optional cap on the normal force)
+
+Two solvers give the same answers (tests/test_friction.py checks them against each other and against cvxpy):
+
+``"dual_newton"`` (default, ``solver="auto"``)
+    A purpose-built semismooth Newton method on the *dual*, which has only 6 variables in 3D (3 in 2D)
+    whatever the number of contacts. Writing K for the product of the (capped) cones, the Lagrangian
+    minimizer over K is the projection f(λ) = Π_K(Gᵀλ), which has a closed form per contact; the concave
+    dual q(λ) = λᵀb + ½‖Gᵀλ − Π_K(Gᵀλ)‖² − ½‖Gᵀλ‖² has gradient b − G f(λ). Newton steps on q with the
+    generalized Hessian G ∂Π_K Gᵀ (plus a Levenberg–Marquardt term) and an Armijo line search stop when
+    ‖G f(λ) − b‖ is below tolerance; then f(λ) is inside the cones by construction and minimizes the
+    Lagrangian, so it is the optimum (KKT). When the iterates diverge the direction y = λ/‖λ‖ is checked
+    as a Farkas certificate: bᵀy > max_{f∈K} yᵀG f proves that no forces inside the cones (and caps)
+    balance the weight. If Newton neither converges nor certifies, the problem is re-solved by Clarabel.
+``"clarabel"``
+    The reference: Drake's MathematicalProgram solved by Clarabel (interior point), built per call.
+
+Forces are solved in units of the weight m g and with moments divided by a characteristic length (the
+largest contact distance from the COM), so tolerances are relative.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+try:  # numpy's gufunc behind np.linalg.solve, without its per-call wrapper (≈5× faster for a 6×6 system)
+    from numpy.linalg._umath_linalg import solve1 as _solve_small
+except ImportError:  # pragma: no cover - a numpy without it
+    _solve_small = np.linalg.solve
+
+from handplan.errors import GraspError
+from handplan.statics import (
+    EQUILIBRIUM_TOL,
+    AttitudeResult,
+    Grasp,
+    _unit_gravity_dir,
+    grasp_matrix,
+    paper_angles,
+    rotation_gravity_down,
+    theorem_gravity_dir,
+)
+
+__all__ = [
+    "SOLVERS",
+    "FrictionSolution",
+    "optimal_attitude_friction",
+    "solve_contact_forces",
+]
+
+SOLVERS = ("auto", "dual_newton", "clarabel")
+
+NORMAL_SIDE_TOL = 1e-9  # relative: a contact with n_i·p_i < −tol·max‖p‖ has a normal pointing into the object
+NEWTON_TOL = 1e-10  # equilibrium residual ‖G f − b‖∞ at convergence, in units of the weight m g [-]
+NEWTON_MAX_ITER = 80  # Newton iterations before falling back to Clarabel
+NEWTON_REG = 1e-7  # Levenberg–Marquardt weight: the Hessian gets + NEWTON_REG·‖∇q‖·I (relative) [-]
+NEWTON_REG_MIN = 1e-12  # floor of that regularization [-]
+ARMIJO_C = 1e-4  # sufficient-increase constant of the line search [-]
+ARMIJO_MAX_HALVINGS = 30  # step halvings before the line search gives up
+BACKTRACK_MIN, BACKTRACK_MAX = 0.1, 0.5  # bounds of a backtracking step as fractions of the last one [-]
+RESIDUAL_DECREASE = 0.5  # ... or a step is accepted when it shrinks the residual by this factor [-]
+CERTIFICATE_TOL = 1e-9  # relative margin bᵀy − σ_K(Gᵀy) > tol·‖y‖ for an infeasibility certificate [-]
+UNCAPPED_FORCE_BOUND = 1e6  # certificates exclude forces up to this many weights at uncapped contacts [-]
+LINEAR_REGIME = 0.9  # a Newton step whose gain is ≥ this fraction of its slope is expanded (doubled) [-]
+EXPAND_MAX = 60  # step doublings at most per iteration
+CLARABEL_TOL = 1e-11  # Clarabel's gap and feasibility tolerances (its defaults, 1e-8, move forces ~1e-4) [-]
+CLARABEL_MAX_ITER = 200  # Clarabel iterations
+FEASIBLE_TOL = 1e-7  # a Clarabel answer must satisfy equilibrium and cones to this (units of m g) [-]
+
+# attitude search
+GRID_POINTS_SPHERE = 200  # Fibonacci directions sampled on the sphere (3D)
+GRID_POINTS_CIRCLE = 120  # directions sampled on a circle (2D, or two contacts in 3D)
+REFINE_STARTS = 3  # distinct best samples refined locally
+REFINE_SEPARATION_RAD = 0.3  # two refinement starts are at least this far apart [rad]
+REFINE_MAX_ITER = 200  # local descent iterations per start
+REFINE_STEP_TOL_RAD = 1e-8  # stop when a step moves less than this [rad]
+REFINE_COST_RTOL = 1e-13  # ... or lowers the cost by less than this fraction [-]
+REFINE_INIT_STEP_RAD = 0.05  # the first trial step of the local descent [rad]
+THEOREM_COST_RTOL = 1e-9  # a cost within this (relative) of (m g)²/n attains the theorem's bound [-]
+GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
+
+Array = NDArray[np.float64]
+
+
+def _readonly(a: ArrayLike) -> Array:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+# ------------------------------------------------------------------------------------------ validation
+
+
+def _check_mu(mu: Any) -> float:
+    try:
+        x = float(mu)
+    except (TypeError, ValueError):
+        raise GraspError(f"mu must be a finite number ≥ 0 (0 = frictionless), got {mu!r}") from None
+    if not math.isfinite(x) or x < 0.0:
+        raise GraspError(f"mu must be a finite number ≥ 0 (0 = frictionless), got {mu!r}")
+    return x
+
+
+def _check_normals(grasp: Grasp) -> Array:
+    if grasp.normals is None:
+        raise GraspError(
+            "friction needs the contact normals: build the Grasp with normals=(n, d) outward unit normals"
+        )
+    p, nrm = grasp.contacts, grasp.normals
+    side = np.einsum("ij,ij->i", nrm, p)  # n_i·p_i [m]
+    tol = NORMAL_SIDE_TOL * float(np.abs(p).max())
+    bad = side < -tol
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GraspError(
+            f"normals[{i}] = {np.round(nrm[i], 6).tolist()} points into the object: n·p = {side[i]:.3g} m "
+            f"at contact {i} {np.round(p[i], 6).tolist()} [m]; normals must point outward, away from the "
+            "COM (n_i·p_i ≥ 0 for a convex object)"
+        )
+    return nrm
+
+
+def _check_caps(max_normal_force: Any, n: int) -> Array | None:
+    if max_normal_force is None:
+        return None
+    try:
+        c = np.array(max_normal_force, dtype=float)
+    except (TypeError, ValueError):
+        raise GraspError(
+            f"max_normal_force must be a positive number or ({n},) positive numbers [N], "
+            f"got {max_normal_force!r}"
+        ) from None
+    if c.ndim == 0:
+        c = np.full(n, float(c))
+    if c.shape != (n,):
+        raise GraspError(f"max_normal_force must be a scalar or have shape ({n},) [N], got shape {c.shape}")
+    bad = ~(np.isfinite(c) & (c > 0.0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GraspError(f"max_normal_force[{i}] is {c[i]!r}; every cap must be a positive finite force [N]")
+    return c
+
+
+# ------------------------------------------------------------------------------------------ the problem
+
+
+def _contact_frames(normals: Array) -> Array:
+    """(n, d, d) rotations whose columns are the push direction −n_i and tangent directions."""
+    n, d = normals.shape
+    R = np.empty((n, d, d))
+    R[:, :, 0] = -normals
+    if d == 2:
+        R[:, 0, 1] = -normals[:, 1]
+        R[:, 1, 1] = normals[:, 0]
+        return R
+    a = np.zeros((n, 3))
+    use_x = np.abs(normals[:, 0]) < 0.9
+    a[use_x, 0] = 1.0
+    a[~use_x, 1] = 1.0
+    t1 = a - np.einsum("ij,ij->i", a, normals)[:, None] * normals
+    t1 /= np.linalg.norm(t1, axis=1)[:, None]
+    R[:, :, 1] = t1
+    R[:, :, 2] = np.cross(normals, t1)
+    return R
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The scaled SOCP of one grasp: A x = rhs(ĝ), x_i = R_iᵀ f_i / (m g) in the cone, x_s,i ≤ cap_i."""
+
+    grasp: Grasp
+    mu: float
+    caps: Array | None  # (n,) [N] or None
+    R: Array  # (n, d, d) contact frames
+    A: Array  # (m, n·d) scaled grasp matrix in contact coordinates, m = 3 (2D) or 6 (3D)
+    A3: Array  # (n, m, d) the same, one block per contact
+    AAt_inv: Array  # (m, m) (A Aᵀ)⁺
+    null_y: Array | None  # (m,) unit vector with Aᵀy = 0 (two contacts in 3D), else None
+    caps_scaled: list[float] | None  # caps / (m g)
+    length: float  # [m] moment scale: the largest contact distance from the COM
+    wdim: int
+
+    @staticmethod
+    def build(grasp: Grasp, mu: float, caps: Array | None) -> _Problem:
+        normals = _check_normals(grasp)
+        n, d = grasp.n, grasp.dim
+        p = grasp.contacts
+        R = _contact_frames(normals)  # (n, d, d)
+        length = float(np.sqrt(np.einsum("ij,ij->i", p, p).max()))
+        axes = R.transpose(0, 2, 1)  # (n, d axes, d)
+        if d == 2:
+            mom = (p[:, None, 0] * axes[:, :, 1] - p[:, None, 1] * axes[:, :, 0])[:, :, None]  # (n, d, 1)
+        else:
+            mom = np.cross(p[:, None, :], axes)  # (n, d, 3)
+        A3 = np.concatenate([axes, mom / length], axis=2).transpose(0, 2, 1).copy()  # (n, m, d)
+        m = A3.shape[1]
+        A = A3.transpose(1, 0, 2).reshape(m, n * d)
+        AAt = A @ A.T
+        null_y = None
+        if grasp.rank_deficient:
+            w, V = np.linalg.eigh(AAt)
+            null_y = V[:, 0].copy()
+            AAt_inv = np.linalg.pinv(AAt, hermitian=True)
+        else:
+            AAt_inv = np.linalg.inv(AAt)
+        caps_scaled = None if caps is None else (caps / grasp.weight).tolist()
+        return _Problem(grasp, mu, caps, R, A, A3, AAt_inv, null_y, caps_scaled, length, m)
+
+    def rhs(self, g: Array) -> tuple[Array, str | None]:
+        """The scaled right-hand side for unit gravity direction g, or a reason it cannot be balanced."""
+        b = np.zeros(self.wdim)
+        b[: self.grasp.dim] = -g
+        if self.null_y is not None:
+            moment = float(b @ self.null_y)
+            if abs(moment) > EQUILIBRIUM_TOL:
+                axis = np.cross(self.grasp.contacts[0], self.grasp.contacts[1])
+                axis_txt = np.round(axis / max(np.linalg.norm(axis), 1e-300), 6).tolist()
+                return b, (
+                    f"two contacts cannot hold gravity_dir {np.round(g, 6).tolist()}: gravity has a moment "
+                    f"about the contact line ({abs(moment):.3g} in units of m g·L); only directions "
+                    f"perpendicular to {axis_txt} can be balanced"
+                )
+            b -= moment * self.null_y
+        return b, None
+
+
+# ------------------------------------------------------------------------------------------ projection
+#
+# The cone in contact coordinates is {(s, t): ‖t‖ ≤ μ s}; a cap adds s ≤ cap. Projection of v = (s, t):
+# inside: v itself (Jacobian I). In the polar cone (μ‖t‖ ≤ −s): 0. Otherwise onto the boundary ray through
+# t: α (1, μ û), α = (s + μ‖t‖)/(1 + μ²), û = t/‖t‖, with Jacobian
+#     (1/(1+μ²)) (1, μû)(1, μû)ᵀ + (αμ/‖t‖) [0, 0; 0, I − ûûᵀ].
+# If the result exceeds the cap, the projection is onto the disk s = cap, ‖t‖ ≤ μ cap: the projection onto
+# the intersection of a convex set with a half-space lies on the half-space's boundary whenever the
+# projection onto the set alone violates it. Written per contact in plain floats: for the 2–5 contacts of a
+# grasp this is several times faster than vectorized numpy.
+
+
+def _project3(
+    s: float, a: float, c: float, mu: float, cap: float | None
+) -> tuple[list[float], list[list[float]]]:
+    r = math.sqrt(a * a + c * c)
+    if r <= mu * s:
+        p = [s, a, c]
+        J = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    elif mu * r <= -s:
+        p = [0.0, 0.0, 0.0]
+        J = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    else:  # here r > 0
+        k = 1.0 / (1.0 + mu * mu)
+        al = (s + mu * r) * k
+        ua, uc = a / r, c / r
+        p = [al, al * mu * ua, al * mu * uc]
+        cc = al * mu / r
+        kma, kmc = k * mu * ua, k * mu * uc
+        off = (k * mu * mu - cc) * ua * uc
+        J = [
+            [k, kma, kmc],
+            [kma, k * mu * mu * ua * ua + cc * (1.0 - ua * ua), off],
+            [kmc, off, k * mu * mu * uc * uc + cc * (1.0 - uc * uc)],
+        ]
+    if cap is not None and p[0] > cap:
+        lim = mu * cap
+        if r <= lim:
+            p = [cap, a, c]
+            J = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        else:
+            ua, uc = a / r, c / r
+            cc = lim / r
+            p = [cap, lim * ua, lim * uc]
+            J = [
+                [0.0, 0.0, 0.0],
+                [0.0, cc * (1.0 - ua * ua), -cc * ua * uc],
+                [0.0, -cc * ua * uc, cc * (1.0 - uc * uc)],
+            ]
+    return p, J
+
+
+def _project2(s: float, a: float, mu: float, cap: float | None) -> tuple[list[float], list[list[float]]]:
+    r = abs(a)
+    if r <= mu * s:
+        p = [s, a]
+        J = [[1.0, 0.0], [0.0, 1.0]]
+    elif mu * r <= -s:
+        p = [0.0, 0.0]
+        J = [[0.0, 0.0], [0.0, 0.0]]
+    else:
+        k = 1.0 / (1.0 + mu * mu)
+        al = (s + mu * r) * k
+        u = 1.0 if a > 0.0 else -1.0
+        p = [al, al * mu * u]
+        J = [[k, k * mu * u], [k * mu * u, k * mu * mu]]
+    if cap is not None and p[0] > cap:
+        lim = mu * cap
+        if r <= lim:
+            p = [cap, a]
+            J = [[0.0, 0.0], [0.0, 1.0]]
+        else:
+            p = [cap, lim if a > 0.0 else -lim]
+            J = [[0.0, 0.0], [0.0, 0.0]]
+    return p, J
+
+
+def _project(
+    v: list[float], n: int, d: int, mu: float, caps: list[float] | None
+) -> tuple[list[float], list[list[list[float]]], float, float, float]:
+    """Project the stacked contact-frame vector v (n·d,) onto the cones.
+
+    Returns the projection (n·d,), the per-contact Jacobians (n, d, d), ⟨v, p⟩, ‖p‖² and the bound
+    Σ_i max over allowed x_i of ⟨v_i, x_i⟩ used by the infeasibility certificate (see :func:`_separation`).
+    """
+    pf: list[float] = []
+    Js = []
+    vp = pp = bound = 0.0
+    for i in range(n):
+        cap = None if caps is None else caps[i]
+        if d == 3:
+            s, a, c = v[3 * i], v[3 * i + 1], v[3 * i + 2]
+            p, J = _project3(s, a, c, mu, cap)
+            vp += s * p[0] + a * p[1] + c * p[2]
+            pi2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+            r = math.sqrt(a * a + c * c)
+        else:
+            s, a = v[2 * i], v[2 * i + 1]
+            p, J = _project2(s, a, mu, cap)
+            vp += s * p[0] + a * p[1]
+            pi2 = p[0] * p[0] + p[1] * p[1]
+            r = abs(a)
+        pp += pi2
+        if cap is None:
+            bound += UNCAPPED_FORCE_BOUND * math.sqrt(pi2)
+        else:
+            bound += cap * max(0.0, s + mu * r)
+        pf.extend(p)
+        Js.append(J)
+    return pf, Js, vp, pp, bound
+
+
+# ------------------------------------------------------------------------------------------ solvers
+#
+# Infeasibility certificate. For any allowed x with A x = b: bᵀλ = ⟨Aᵀλ, x⟩ = Σ ⟨v_i, x_i⟩. A capped contact
+# contributes at most its support function cap_i·max(0, s_i + μ‖t_i‖); an uncapped one at most
+# ‖Π_K(v_i)‖·‖x_i‖ (Moreau: the polar part of v_i has a non-positive product with x_i), with ‖x_i‖ bounded
+# by UNCAPPED_FORCE_BOUND weights. So bᵀλ > that bound proves that no such x exists.
+
+
+@dataclass(frozen=True)
+class _RawSolution:
+    status: str  # "optimal", "infeasible", "failed"
+    x: Array | None  # (n, d) contact-frame forces in units of m g
+    lam: Array | None  # (m,) dual multiplier of the scaled equilibrium
+    iterations: int
+    reason: str | None = None
+
+
+def _dual_newton(prob: _Problem, b: Array, lam0: Array | None = None) -> _RawSolution:
+    """Semismooth Newton on the dual of the scaled SOCP (see the module docstring)."""
+    A, A3, mu, caps = prob.A, prob.A3, prob.mu, prob.caps_scaled
+    At = A.T
+    n, d = prob.grasp.n, prob.grasp.dim
+    m = A.shape[0]
+    nd = n * d
+    lam = prob.AAt_inv @ b if lam0 is None else np.array(lam0, dtype=float)
+    pf, Js, vp, pp, bound = _project((At @ lam).tolist(), n, d, mu, caps)
+    lb = float(lam @ b)
+    q = lb - vp + 0.5 * pp
+    p = np.array(pf)
+    grad = b - A @ p
+    diag = slice(None, None, m + 1)
+    for it in range(NEWTON_MAX_ITER + 1):
+        gnorm = max(map(abs, grad.tolist()))
+        if gnorm <= NEWTON_TOL:
+            return _RawSolution("optimal", p.reshape(n, d), lam, it)
+        sep = lb - bound
+        if sep > 0.0 and sep > CERTIFICATE_TOL * math.sqrt(float(lam @ lam)):
+            y = lam / math.sqrt(float(lam @ lam))
+            return _RawSolution("infeasible", None, y, it, _certificate_reason(prob, y))
+        if it == NEWTON_MAX_ITER:
+            break
+        AJ = np.matmul(A3, np.array(Js))  # (n, m, d): A_i J_i
+        H = AJ.transpose(1, 0, 2).reshape(m, nd) @ At
+        H.flat[diag] += max(NEWTON_REG_MIN, NEWTON_REG * gnorm)
+        step = _solve_small(H, grad)
+        if not math.isfinite(float(step @ step)):
+            return _RawSolution("failed", None, None, it, "singular Newton system")
+        slope = float(grad @ step)
+        tau = 1.0
+        for _ in range(ARMIJO_MAX_HALVINGS):
+            lam_t = lam + tau * step
+            pf_t, Js_t, vp_t, pp_t, bound_t = _project((At @ lam_t).tolist(), n, d, mu, caps)
+            lb_t = float(lam_t @ b)
+            q_t = lb_t - vp_t + 0.5 * pp_t
+            p_t = np.array(pf_t)
+            grad_t = b - A @ p_t
+            if q_t >= q + ARMIJO_C * tau * slope:
+                break
+            # Near the optimum q is flat to rounding; accept a step that shrinks the residual instead.
+            if max(map(abs, grad_t.tolist())) <= RESIDUAL_DECREASE * gnorm:
+                break
+            # Backtrack to the maximizer of the parabola through q(0), q'(0) = slope and q(tau), safeguarded.
+            drop = slope * tau - (q_t - q)
+            t_fit = 0.5 * slope * tau * tau / drop if drop > 0.0 else 0.5 * tau
+            tau = min(max(t_fit, BACKTRACK_MIN * tau), BACKTRACK_MAX * tau)
+        else:
+            return _RawSolution("failed", None, None, it, "line search stalled")
+        if tau == 1.0 and q_t - q >= LINEAR_REGIME * slope:
+            # q grows as fast as its slope predicts: a flat (recession) direction, as in an infeasible
+            # problem. Expand the step while the increase stays linear, to reach a certificate quickly.
+            for _ in range(EXPAND_MAX):
+                lam_e = lam + 2.0 * tau * step
+                pf_e, Js_e, vp_e, pp_e, bound_e = _project((At @ lam_e).tolist(), n, d, mu, caps)
+                lb_e = float(lam_e @ b)
+                q_e = lb_e - vp_e + 0.5 * pp_e
+                if q_e - q < LINEAR_REGIME * 2.0 * tau * slope:
+                    break
+                tau *= 2.0
+                lam_t, Js_t, lb_t, q_t, bound_t = lam_e, Js_e, lb_e, q_e, bound_e
+                p_t = np.array(pf_e)
+                grad_t = b - A @ p_t
+        lam, Js, lb, q, bound, p, grad = lam_t, Js_t, lb_t, q_t, bound_t, p_t, grad_t
+    return _RawSolution(
+        "failed", None, None, NEWTON_MAX_ITER, f"no convergence in {NEWTON_MAX_ITER} iterations"
+    )
+
+
+def _certificate_reason(prob: _Problem, y: Array) -> str:
+    d = prob.grasp.dim
+    g = prob.grasp
+    bound = "their caps" if prob.caps is not None else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
+    # (uncapped: no forces of norm below that bound exist; see _separation)
+    return (
+        f"no contact forces inside the friction cones (mu = {prob.mu:g}) with normal forces below {bound} "
+        f"balance the weight {g.weight:.4g} N: every allowed force has a non-positive component along the "
+        f"wrench direction {np.round(y[:d], 4).tolist()} (force) / {np.round(y[d:], 4).tolist()} (moment/L) "
+        "that holding the weight needs positive"
+    )
+
+
+def _clarabel(prob: _Problem, b: Array) -> _RawSolution:
+    """The reference solve: Drake MathematicalProgram + Clarabel, in object-frame forces (units of m g)."""
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram, SolutionResult, SolverOptions
+
+    g = prob.grasp
+    n, d = g.n, g.dim
+    normals = g.normals
+    assert normals is not None
+    G = grasp_matrix(g.contacts)
+    S = np.ones(G.shape[0])
+    S[d:] = 1.0 / prob.length
+    prog = MathematicalProgram()
+    f = prog.NewContinuousVariables(n * d, "f")
+    prog.AddLinearEqualityConstraint(S[:, None] * G, b, f)
+    for i in range(n):
+        fi = f[d * i : d * i + d]
+        nv = normals[i]
+        T = prob.R[i][:, 1:].T  # (d−1, d) tangent directions
+        prog.AddLinearConstraint(-nv.reshape(1, d), [0.0], [np.inf], fi)
+        if prob.caps_scaled is not None:
+            prog.AddLinearConstraint(-nv.reshape(1, d), [-np.inf], [prob.caps_scaled[i]], fi)
+        if prob.mu == 0.0:
+            prog.AddLinearEqualityConstraint(T, np.zeros(d - 1), fi)
+        else:
+            Acone = np.vstack([-prob.mu * nv.reshape(1, d), T])
+            prog.AddLorentzConeConstraint(Acone, np.zeros(d), fi)
+    prog.AddQuadraticCost(2.0 * np.eye(n * d), np.zeros(n * d), f, is_convex=True)
+    options = SolverOptions()
+    for key in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "tol_ktratio"):
+        options.SetOption(ClarabelSolver.id(), key, CLARABEL_TOL)
+    options.SetOption(ClarabelSolver.id(), "max_iter", CLARABEL_MAX_ITER)
+    result = ClarabelSolver().Solve(prog, None, options)
+    status = result.get_solution_result()
+    if result.is_success():
+        fO = result.GetSolution(f).reshape(n, d)
+        x = np.einsum("nji,nj->ni", prob.R, fO)
+        return _RawSolution("optimal", x, None, -1)
+    if status in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded):
+        bound = "their caps" if prob.caps is not None else "any bound"
+        return _RawSolution(
+            "infeasible",
+            None,
+            None,
+            -1,
+            f"no contact forces inside the friction cones (mu = {prob.mu:g}) with normal forces below "
+            f"{bound} balance the weight {g.weight:.4g} N (Clarabel: {status.name})",
+        )
+    return _RawSolution("failed", None, None, -1, f"Clarabel returned {status.name}")
+
+
+# ------------------------------------------------------------------------------------------ result
+
+
+@dataclass(frozen=True)
+class FrictionSolution:
+    """Contact forces with Coulomb friction at one gravity direction.
+
+    Attributes:
+        feasible: True when forces inside the cones (and below the caps) hold the object.
+        forces: (n, d) forces f_O [N] the fingers apply on the object, in O (NaN when infeasible).
+        normal_forces: (n,) f_n,i = −f_i·n_i ≥ 0 [N] (NaN when infeasible).
+        tangential_forces: (n, d) the friction part f_i + f_n,i n_i [N] as vectors in O, perpendicular to
+            n_i; its norms are the friction magnitudes (NaN when infeasible).
+        friction_use: (n,) ‖f_t,i‖ / (μ f_n,i) ∈ [0, 1]: 1 means the contact is about to slip; 0 where
+            the contact carries no force or μ = 0 (NaN when infeasible).
+        cost: Σ‖f_i‖² [N²] (inf when infeasible).
+        reason: why no forces exist (None when feasible).
+        solver: which solver produced the answer: ``dual_newton``, ``clarabel``, or
+            ``clarabel (fallback: …)`` when the Newton method did not converge.
+        gravity_dir: (d,) unit gravity direction in O.
+        mu: the friction coefficient.
+        max_normal_force: (n,) caps [N], or None.
+        iterations: Newton iterations (−1 for Clarabel).
+        residual: ‖net wrench‖ [N; N·m] of forces and weight (NaN when infeasible).
+    """
+
+    feasible: bool
+    forces: Array
+    normal_forces: Array
+    tangential_forces: Array
+    friction_use: Array
+    cost: float
+    reason: str | None
+    solver: str
+    gravity_dir: Array
+    mu: float
+    max_normal_force: Array | None
+    iterations: int
+    residual: float
+    dual: Array | None = field(default=None, repr=False)  # (m,) scaled multiplier (internal: ∂cost/∂ĝ)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (arrays as lists, None where infeasible)."""
+
+        def arr(a: Array) -> list[Any] | None:
+            return a.tolist() if self.feasible else None
+
+        return {
+            "feasible": self.feasible,
+            "forces_O_N": arr(self.forces),
+            "normal_forces_N": arr(self.normal_forces),
+            "tangential_forces_O_N": arr(self.tangential_forces),
+            "friction_use": arr(self.friction_use),
+            "cost_N2": self.cost if self.feasible else None,
+            "reason": self.reason,
+            "solver": self.solver,
+            "gravity_dir_O": self.gravity_dir.tolist(),
+            "mu": self.mu,
+            "max_normal_force_N": None if self.max_normal_force is None else self.max_normal_force.tolist(),
+            "iterations": self.iterations,
+            "residual": self.residual if self.feasible else None,
+        }
+
+
+def _package(prob: _Problem, g: Array, raw: _RawSolution, solver: str) -> FrictionSolution:
+    grasp = prob.grasp
+    n, d = grasp.n, grasp.dim
+    caps = None if prob.caps is None else _readonly(prob.caps)
+    if raw.status != "optimal" or raw.x is None:
+        nan = np.full((n, d), np.nan)
+        return FrictionSolution(
+            False,
+            _readonly(nan),
+            _readonly(np.full(n, np.nan)),
+            _readonly(nan),
+            _readonly(np.full(n, np.nan)),
+            math.inf,
+            raw.reason,
+            solver,
+            _readonly(g),
+            prob.mu,
+            caps,
+            raw.iterations,
+            math.nan,
+        )
+    W = grasp.weight
+    x = raw.x * W  # (n, d) contact-frame forces [N]
+    f = np.einsum("nij,nj->ni", prob.R, x)  # (n, d) in O
+    fn = x[:, 0]
+    ft_norm = np.linalg.norm(x[:, 1:], axis=1)
+    ft = f + fn[:, None] * grasp.normals
+    denom = prob.mu * fn
+    use = np.divide(ft_norm, denom, out=np.zeros(n), where=denom > 0.0)
+    w = prob.A @ raw.x.ravel()  # [force; moment/L] in units of m g
+    w[:d] += g
+    w[d:] *= prob.length
+    w *= W
+    return FrictionSolution(
+        True,
+        _readonly(f),
+        _readonly(fn),
+        _readonly(ft),
+        _readonly(use),
+        float((x * x).sum()),
+        None,
+        solver,
+        _readonly(g),
+        prob.mu,
+        caps,
+        raw.iterations,
+        float(np.linalg.norm(w)),
+        None if raw.lam is None else _readonly(raw.lam),
+    )
+
+
+def _solve(prob: _Problem, g: Array, solver: str, lam0: Array | None = None) -> FrictionSolution:
+    b, reason = prob.rhs(g)
+    if reason is not None:
+        return _package(prob, g, _RawSolution("infeasible", None, None, 0, reason), "equilibrium check")
+    if solver == "clarabel":
+        return _package(prob, g, _clarabel(prob, b), "clarabel")
+    raw = _dual_newton(prob, b, lam0)
+    if raw.status != "failed":
+        return _package(prob, g, raw, "dual_newton")
+    return _package(prob, g, _clarabel(prob, b), f"clarabel (fallback: dual_newton {raw.reason})")
+
+
+def _check_solver(solver: Any) -> str:
+    if solver not in SOLVERS:
+        raise GraspError(f"unknown solver {solver!r}; solvers are: {', '.join(SOLVERS)}")
+    return str(solver)
+
+
+def solve_contact_forces(
+    grasp: Grasp,
+    gravity_dir: ArrayLike,
+    mu: float,
+    max_normal_force: float | ArrayLike | None = None,
+    *,
+    solver: str = "auto",
+) -> FrictionSolution:
+    """The least contact forces Σ‖f_i‖² that hold the object inside Coulomb friction cones.
+
+    Args:
+        grasp: contacts, outward unit normals (required), mass and gravity, in O at the COM.
+        gravity_dir: (d,) direction gravity points, in O (normalized here).
+        mu: Coulomb friction coefficient, finite and ≥ 0 (0 = frictionless contacts).
+        max_normal_force: optional cap on each normal force [N], a scalar or (n,), positive.
+        solver: ``"auto"`` (purpose-built dual Newton with a Clarabel fallback), ``"dual_newton"`` (the same),
+            or ``"clarabel"`` (Drake MathematicalProgram + Clarabel, the reference).
+
+    Returns:
+        A :class:`FrictionSolution`; an infeasible problem is a result with ``feasible=False`` and a reason.
+
+    Raises:
+        GraspError: mu negative or not finite, normals missing or pointing into the object, a cap that is
+            not positive, a bad gravity_dir, or an unknown solver.
+    """
+    mu_ = _check_mu(mu)
+    solver = _check_solver(solver)
+    prob = _Problem.build(grasp, mu_, _check_caps(max_normal_force, grasp.n))
+    return _solve(prob, _unit_gravity_dir(grasp, gravity_dir), solver)
+
+
+# ------------------------------------------------------------------------------------------ attitude
+
+
+def _fibonacci_sphere(k: int) -> Array:
+    """(k, 3) nearly uniform unit directions (the Fibonacci lattice)."""
+    i = np.arange(k) + 0.5
+    z = 1.0 - 2.0 * i / k
+    rho = np.sqrt(1.0 - z * z)
+    phi = math.pi * (3.0 - math.sqrt(5.0)) * i
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+
+
+def _search_circle(grasp: Grasp) -> tuple[Array, Array] | None:
+    """An orthonormal pair spanning the plane of feasible gravity directions, or None for the sphere."""
+    if grasp.dim == 2:
+        return np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    if not grasp.rank_deficient:
+        return None
+    p0, p1 = grasp.contacts
+    axis = np.cross(p0, p1)
+    scale = float(np.abs(grasp.contacts).max())
+    if np.linalg.norm(axis) <= EQUILIBRIUM_TOL * scale * scale:
+        return None  # the contact line passes through the COM: every direction has zero moment about it
+    axis /= np.linalg.norm(axis)
+    e1 = (p1 - p0) / np.linalg.norm(p1 - p0)
+    return e1, np.cross(axis, e1)
+
+
+class _Evaluator:
+    """Cost V(ĝ) [N²] (inf where infeasible) and its gradient in O, with warm starts and a solution cache."""
+
+    def __init__(self, prob: _Problem, solver: str) -> None:
+        self.prob, self.solver = prob, solver
+        self.lam: Array | None = None
+        self.evaluations = 0
+
+    def solve(self, g: Array) -> FrictionSolution:
+        self.evaluations += 1
+        sol = _solve(self.prob, g, self.solver, self.lam)
+        if sol.feasible and sol.dual is not None:
+            self.lam = np.array(sol.dual)
+        return sol
+
+    def gradient(self, g: Array, sol: FrictionSolution) -> Array:
+        """∂V/∂ĝ = −2 (m g)² λ_force: the dual multiplier is the sensitivity of ½‖x‖² to the rhs −[ĝ; 0]."""
+        W = self.prob.grasp.weight
+        d = self.prob.grasp.dim
+        if sol.dual is not None:
+            return -2.0 * W * W * np.asarray(sol.dual)[:d]
+        h = GRADIENT_STEP
+        out = np.zeros(d)
+        for k in range(d):
+            e = np.zeros(d)
+            e[k] = h
+            out[k] = (self.solve(g + e).cost - self.solve(g - e).cost) / (2.0 * h)
+        return out
+
+
+def _tangent_gradient(g: Array, grad: Array, circle: tuple[Array, Array] | None) -> Array:
+    if circle is None:
+        return grad - (grad @ g) * g
+    e1, e2 = circle
+    t = -(g @ e2) * e1 + (g @ e1) * e2  # the circle's tangent at g
+    return (grad @ t) * t
+
+
+def _retract(g: Array, circle: tuple[Array, Array] | None) -> Array:
+    if circle is not None:
+        e1, e2 = circle
+        g = (g @ e1) * e1 + (g @ e2) * e2
+    return g / np.linalg.norm(g)
+
+
+def _refine(
+    ev: _Evaluator, g: Array, sol: FrictionSolution, circle: tuple[Array, Array] | None
+) -> tuple[Array, FrictionSolution]:
+    """Riemannian gradient descent (Barzilai–Borwein steps, Armijo backtracking) on the sphere/circle."""
+    W2 = ev.prob.grasp.weight**2
+    ev.lam = None if sol.dual is None else np.array(sol.dual)
+    grad = _tangent_gradient(g, ev.gradient(g, sol), circle)
+    alpha = REFINE_INIT_STEP_RAD / max(float(np.linalg.norm(grad)), 1e-300)
+    for _ in range(REFINE_MAX_ITER):
+        gn2 = float(grad @ grad)
+        if gn2 == 0.0:
+            break
+        while True:
+            g_t = _retract(g - alpha * grad, circle)
+            sol_t = ev.solve(g_t)
+            if sol_t.cost <= sol.cost - ARMIJO_C * alpha * gn2:
+                break
+            alpha *= 0.5
+            if alpha * math.sqrt(gn2) < REFINE_STEP_TOL_RAD:
+                ev.lam = None if sol.dual is None else np.array(sol.dual)
+                return g, sol
+        grad_t = _tangent_gradient(g_t, ev.gradient(g_t, sol_t), circle)
+        s, y = g_t - g, grad_t - grad
+        moved = float(np.linalg.norm(s))
+        gain = sol.cost - sol_t.cost
+        g, sol, grad = g_t, sol_t, grad_t
+        if moved < REFINE_STEP_TOL_RAD or gain <= REFINE_COST_RTOL * sol.cost:
+            break
+        sy = float(s @ y)
+        alpha = float(s @ s) / sy if sy > 1e-30 * W2 else 2.0 * alpha  # BB1 step
+    return g, sol
+
+
+def optimal_attitude_friction(
+    grasp: Grasp,
+    mu: float,
+    *,
+    max_normal_force: float | ArrayLike | None = None,
+    solver: str = "auto",
+    grid_points: int | None = None,
+    check_theorem: bool = True,
+) -> AttitudeResult:
+    """The attitude minimizing Σ‖f_i‖² [N²] with push-only contacts inside Coulomb friction cones.
+
+    The theorem's direction is optimal whenever its (min-norm) forces already lie inside the cones: the
+    friction cost is never below the frictionless one, which is never below (m g)²/n. Otherwise the cost
+    V(ĝ) of :func:`solve_contact_forces` is minimized over gravity directions: a Fibonacci grid on the
+    sphere (or a uniform grid on the circle in 2D and for two contacts in 3D, which can only be held with
+    gravity in the plane through the COM and both contacts) plus the theorem's direction and its antipode,
+    then Riemannian gradient descent from the best few distinct samples. The gradient is free: it is the
+    dual multiplier of the equilibrium, ∂V/∂ĝ = −2 (m g)² λ_force.
+
+    Args:
+        grasp: contacts, outward unit normals, mass and gravity.
+        mu: Coulomb friction coefficient ≥ 0.
+        max_normal_force: optional cap on each normal force [N], scalar or (n,).
+        solver: as for :func:`solve_contact_forces`.
+        grid_points: number of sampled directions (default 200 on the sphere, 120 on a circle).
+        check_theorem: return the theorem's attitude at once when its forces fit the cones (default). With
+            False the search runs regardless (used by tests to show it finds the same attitude).
+
+    Returns:
+        An :class:`~handplan.statics.AttitudeResult` with ``cost`` the friction cost, ``min_cost`` the
+        theorem's (m g)²/n, ``mu`` and ``friction`` (the :class:`FrictionSolution` at the optimum) filled. If
+        no sampled attitude is feasible, ``friction.feasible`` is False with a reason and ``cost`` is inf.
+
+    Raises:
+        GraspError: as for :func:`solve_contact_forces`, or grid_points < 4.
+    """
+    mu_ = _check_mu(mu)
+    solver = _check_solver(solver)
+    prob = _Problem.build(grasp, mu_, _check_caps(max_normal_force, grasp.n))
+    circle = _search_circle(grasp)
+    ev = _Evaluator(prob, solver)
+    g_star = np.array(theorem_gravity_dir(grasp))
+
+    def result(g: Array, sol: FrictionSolution) -> AttitudeResult:
+        return AttitudeResult(
+            gravity_dir=_readonly(g),
+            cost=sol.cost,
+            forces=sol.forces,
+            degenerate=grasp.degenerate,
+            R_WO=rotation_gravity_down(g),
+            angles=paper_angles(g),
+            min_cost=grasp.min_cost,
+            theorem_gravity_dir=_readonly(g_star),
+            mu=mu_,
+            friction=sol,
+        )
+
+    starts: list[tuple[float, Array, FrictionSolution]] = []
+    for g in (g_star, -g_star):
+        ev.lam = None
+        sol = ev.solve(g)
+        if check_theorem and sol.feasible and sol.cost <= grasp.min_cost * (1.0 + THEOREM_COST_RTOL):
+            return result(g, sol)  # the lower bound (m g)²/n is attained: globally optimal
+        if sol.feasible:
+            starts.append((sol.cost, g, sol))
+    sol_star = ev.solve(g_star) if not starts else None
+
+    if grid_points is None:
+        grid_points = GRID_POINTS_SPHERE if circle is None else GRID_POINTS_CIRCLE
+    if int(grid_points) < 4:
+        raise GraspError(f"grid_points must be an integer ≥ 4, got {grid_points!r}")
+    if circle is None:
+        grid = _fibonacci_sphere(int(grid_points))
+    else:
+        th = 2.0 * math.pi * np.arange(int(grid_points)) / int(grid_points)
+        grid = np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
+    for g in grid:
+        ev.lam = None
+        sol = ev.solve(g)
+        if sol.feasible:
+            starts.append((sol.cost, g, sol))
+    if not starts:
+        assert sol_star is not None
+        reason = (
+            f"no attitude is feasible with mu = {mu_:g}: none of {len(grid)} sampled gravity directions nor "
+            "the "
+            f"theorem's can be held; at the theorem's direction: {sol_star.reason}"
+        )
+        import dataclasses
+
+        return result(g_star, dataclasses.replace(sol_star, reason=reason))
+
+    starts.sort(key=lambda t: t[0])
+    chosen: list[tuple[float, Array, FrictionSolution]] = []
+    for c, g, sol in starts:
+        if all(float(g @ h) < math.cos(REFINE_SEPARATION_RAD) for _, h, _ in chosen):
+            chosen.append((c, g, sol))
+        if len(chosen) == REFINE_STARTS:
+            break
+    best_g, best_sol = chosen[0][1], chosen[0][2]
+    for _, g, sol in chosen:
+        g_r, sol_r = _refine(ev, g, sol, circle)
+        if sol_r.cost < best_sol.cost:
+            best_g, best_sol = g_r, sol_r
+    return result(best_g, best_sol)

@@ -1,0 +1,283 @@
+"""Grasp quality: the Ferrari–Canny ε metric and the weight margin under a cap on normal forces.
+
+ε (Ferrari & Canny 1992, the L∞-in-contacts / "L1" variant): with each contact pushing with a *unit* normal
+force anywhere inside its friction cone, the set of wrenches the grasp can apply is the convex hull of the
+primitive wrenches w_ij = (f_ij, p_i × f_ij / L), f_ij the k edges of a pyramid inscribed in cone i. ε is the
+radius of the largest ball about the origin inside that hull: the smallest disturbance wrench (in the
+scaled norm) that a unit total normal effort can always resist. ε > 0 ⇔ force closure (for the pyramids).
+
+The moment is divided by a characteristic length L [m] so force and moment are comparable; ε depends on L
+and the result states it (default: the largest contact distance from the COM).
+
+The weight margin asks a different question at one attitude: how heavy may the object be before some
+finger must push harder than its cap? Forces scale linearly with the weight (the feasible set for weight W
+is W times the feasible set for unit weight), so the largest weight solves ONE SOCP:
+
+    minimize t   subject to   A x = b(ĝ) for unit weight,   x_i in cone i,   f_n,i(x) ≤ t · cap_i
+
+and W_max = 1/t*, m_max = W_max / g. (A bisection on the mass with the friction solver gives the same
+number; tests/test_quality.py checks it that way.)
+
+Requires scipy (scipy.spatial.ConvexHull) for ε; the weight margin uses Drake's Clarabel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from handplan.errors import GraspError
+from handplan.friction import (
+    CLARABEL_MAX_ITER,
+    CLARABEL_TOL,
+    _check_caps,
+    _check_mu,
+    _contact_frames,
+    _Problem,
+    solve_contact_forces,
+)
+from handplan.statics import Grasp, _unit_gravity_dir
+
+__all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_quality", "weight_margin"]
+
+DEFAULT_PYRAMID_EDGES = 8  # edges of the pyramid approximating each 3D friction cone
+FORCE_CLOSURE_TOL = 1e-9  # ε above this (in units of a unit normal force) counts as force closure [-]
+QHULL_OPTIONS = (None, "Qt Q12", "QJ")  # tried in turn; "QJ" joggles the points by ~1e-11 (relative)
+
+Array = NDArray[np.float64]
+
+
+def _readonly(a: ArrayLike) -> Array:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class EpsilonQuality:
+    """The Ferrari–Canny ε of a grasp.
+
+    Attributes:
+        epsilon: radius of the largest origin-centred ball in the hull of the primitive wrenches, in units
+            of a unit normal force [-] (forces [N per N of normal force]; moments scaled by 1/L).
+        length_scale_m: the L [m] dividing the moments.
+        k: edges per cone actually used: the requested k in 3D, 2 in 2D (a 2D cone is exactly its two
+            edges), 1 when mu = 0 (the normal only).
+        force_closure: ε > 0: the contacts can resist every wrench.
+        mu: the friction coefficient.
+    """
+
+    epsilon: float
+    length_scale_m: float
+    k: int
+    force_closure: bool
+    mu: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict."""
+        return {
+            "epsilon": self.epsilon,
+            "length_scale_m": self.length_scale_m,
+            "k": self.k,
+            "force_closure": self.force_closure,
+            "mu": self.mu,
+        }
+
+
+def primitive_wrenches(
+    grasp: Grasp, mu: float, k: int = DEFAULT_PYRAMID_EDGES, length_scale_m: float | None = None
+) -> Array:
+    """The (n·k, 3) in 2D or (n·k, 6) in 3D primitive wrenches (f, p × f / L) of unit normal forces.
+
+    Edge j of cone i is f_ij = −n_i + μ (cos θ_j t1_i + sin θ_j t2_i), θ_j = 2πj/k (in 2D the two edges
+    −n_i ± μ t_i); the edges lie on the cone, so the pyramid is inscribed in it.
+    """
+    mu = _check_mu(mu)
+    if grasp.normals is None:
+        raise GraspError("the ε metric needs the contact normals: build the Grasp with normals")
+    _Problem.build(grasp, mu, None)  # validates the normals' sides
+    p, d = grasp.contacts, grasp.dim
+    L = _length(grasp, length_scale_m)
+    R = _contact_frames(grasp.normals)  # (n, d, d): columns −n, t1(, t2)
+    if d == 2:
+        dirs = np.array([[1.0, 1.0], [1.0, -1.0]]) if mu > 0 else np.array([[1.0, 0.0]])
+        dirs = dirs * np.array([1.0, mu])
+    else:
+        if mu == 0.0:
+            dirs = np.array([[1.0, 0.0, 0.0]])
+        else:
+            th = 2.0 * math.pi * np.arange(k) / k
+            dirs = np.stack([np.ones(k), mu * np.cos(th), mu * np.sin(th)], axis=1)
+    f = np.einsum("nij,kj->nki", R, dirs).reshape(-1, d)  # (n·k, d)
+    pk = np.repeat(p, dirs.shape[0], axis=0)
+    if d == 2:
+        tau = (pk[:, 0] * f[:, 1] - pk[:, 1] * f[:, 0])[:, None]
+    else:
+        tau = np.cross(pk, f)
+    return np.concatenate([f, tau / L], axis=1)
+
+
+def _length(grasp: Grasp, length_scale_m: float | None) -> float:
+    if length_scale_m is None:
+        return float(np.linalg.norm(grasp.contacts, axis=1).max())
+    try:
+        L = float(length_scale_m)
+    except (TypeError, ValueError):
+        raise GraspError(f"length_scale_m must be a positive length [m], got {length_scale_m!r}") from None
+    if not math.isfinite(L) or L <= 0.0:
+        raise GraspError(f"length_scale_m must be a positive length [m], got {length_scale_m!r}")
+    return L
+
+
+def epsilon_quality(
+    grasp: Grasp, mu: float, k: int = DEFAULT_PYRAMID_EDGES, length_scale_m: float | None = None
+) -> EpsilonQuality:
+    """The Ferrari–Canny ε: the largest origin-centred ball inside the hull of the primitive wrenches.
+
+    Args:
+        grasp: contacts and outward unit normals in O (origin at the COM; moments are about the COM).
+        mu: Coulomb friction coefficient ≥ 0.
+        k: pyramid edges per 3D cone (≥ 3; ignored in 2D).
+        length_scale_m: L [m] dividing the moments; default the largest contact distance from the COM.
+
+    Returns:
+        An :class:`EpsilonQuality`; ε = 0 and force_closure False when the origin is not strictly inside
+        the hull (including hulls that are flat, e.g. frictionless contacts whose normals meet at the COM).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    if grasp.dim == 3 and (not isinstance(k, (int, np.integer)) or k < 3):
+        raise GraspError(f"k must be an integer ≥ 3 (edges of each friction pyramid), got {k!r}")
+    mu_ = _check_mu(mu)
+    L = _length(grasp, length_scale_m)
+    w = primitive_wrenches(grasp, mu_, k, L)
+    w = np.unique(w, axis=0)
+    k_used = 2 if grasp.dim == 2 else int(k)
+    if mu_ == 0.0:
+        k_used = 1
+    eps = 0.0
+    dim = w.shape[1]
+    if w.shape[0] > dim and np.linalg.matrix_rank(w - w.mean(axis=0)) == dim:
+        hull = None
+        for options in QHULL_OPTIONS:  # symmetric grasps can trip qhull's merging; retry more tolerantly
+            try:
+                hull = ConvexHull(w, qhull_options=options)
+                break
+            except QhullError:
+                continue
+        if hull is not None:
+            offsets = hull.equations[:, -1]  # unit normals a, offsets c: a·x + c ≤ 0 inside
+            eps = max(0.0, float(-offsets.max()))
+    closure = eps > FORCE_CLOSURE_TOL
+    return EpsilonQuality(eps if closure else 0.0, L, k_used, closure, mu_)
+
+
+@dataclass(frozen=True)
+class WeightMargin:
+    """The heaviest object the grasp holds at one attitude with capped normal forces.
+
+    Attributes:
+        max_mass_kg: the largest mass [kg] (0 when no forces in the cones hold the object at all).
+        ratio: max_mass_kg / grasp.mass (> 1: the actual object is held with margin).
+        feasible: False when no mass can be held (the cones alone cannot balance gravity here).
+        limiting_contacts: indices of contacts at their cap at the largest mass.
+        forces: (n, d) forces f_O [N] at the largest mass (NaN when infeasible).
+        gravity_dir: (d,) unit gravity direction in O.
+        mu: the friction coefficient.
+        max_normal_force: (n,) the caps [N].
+        reason: why nothing can be held (None when feasible).
+    """
+
+    max_mass_kg: float
+    ratio: float
+    feasible: bool
+    limiting_contacts: tuple[int, ...]
+    forces: Array
+    gravity_dir: Array
+    mu: float
+    max_normal_force: Array
+    reason: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict."""
+        return {
+            "max_mass_kg": self.max_mass_kg,
+            "ratio": self.ratio,
+            "feasible": self.feasible,
+            "limiting_contacts": list(self.limiting_contacts),
+            "forces_O_N": self.forces.tolist() if self.feasible else None,
+            "gravity_dir_O": self.gravity_dir.tolist(),
+            "mu": self.mu,
+            "max_normal_force_N": self.max_normal_force.tolist(),
+            "reason": self.reason,
+        }
+
+
+LIMITING_RTOL = 1e-6  # a contact within this fraction of its cap counts as limiting [-]
+
+
+def weight_margin(
+    grasp: Grasp, gravity_dir: ArrayLike, mu: float, max_normal_force: float | ArrayLike
+) -> WeightMargin:
+    """The largest object mass [kg] held at this attitude with every normal force at most its cap.
+
+    One SOCP (see the module docstring), solved by Drake's MathematicalProgram with Clarabel.
+
+    Args:
+        grasp: contacts, outward unit normals, mass (for the ratio) and gravity.
+        gravity_dir: (d,) gravity direction in O.
+        mu: Coulomb friction coefficient ≥ 0.
+        max_normal_force: cap [N] on each normal force, scalar or (n,), positive.
+
+    Returns:
+        A :class:`WeightMargin`.
+    """
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram, SolverOptions
+
+    mu_ = _check_mu(mu)
+    caps = _check_caps(max_normal_force, grasp.n)
+    if caps is None:
+        raise GraspError("max_normal_force is required for the weight margin: a positive cap [N]")
+    g = _unit_gravity_dir(grasp, gravity_dir)
+    unit = grasp.with_mass(1.0 / grasp.gravity)  # weight 1 N: the scaled problem in newtons
+    prob = _Problem.build(unit, mu_, None)
+    n, d = grasp.n, grasp.dim
+    b, reason = prob.rhs(g)
+    nan = _readonly(np.full((n, d), np.nan))
+    if reason is not None:
+        return WeightMargin(0.0, 0.0, False, (), nan, _readonly(g), mu_, _readonly(caps), reason)
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(n * d, "x")  # contact-frame forces [N] per newton of weight
+    t = prog.NewContinuousVariables(1, "t")[0]
+    prog.AddLinearEqualityConstraint(prob.A, b, x)
+    for i in range(n):
+        xi = x[d * i : d * i + d]
+        prog.AddLinearConstraint(xi[0] >= 0.0)
+        prog.AddLinearConstraint(xi[0] <= t * caps[i])
+        if mu_ == 0.0:
+            for j in range(1, d):
+                prog.AddLinearConstraint(xi[j] == 0.0)
+        else:
+            prog.AddLorentzConeConstraint(np.eye(d) * np.r_[mu_, np.ones(d - 1)], np.zeros(d), xi)
+    prog.AddLinearCost(t)
+    options = SolverOptions()
+    for key in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "tol_ktratio"):
+        options.SetOption(ClarabelSolver.id(), key, CLARABEL_TOL)
+    options.SetOption(ClarabelSolver.id(), "max_iter", CLARABEL_MAX_ITER)
+    res = ClarabelSolver().Solve(prog, None, options)
+    if not res.is_success() or res.GetSolution(t) <= 0.0:
+        why = solve_contact_forces(grasp, g, mu_).reason or f"Clarabel: {res.get_solution_result().name}"
+        return WeightMargin(0.0, 0.0, False, (), nan, _readonly(g), mu_, _readonly(caps), why)
+    t_star = float(res.GetSolution(t))
+    W_max = 1.0 / t_star  # [N]
+    m_max = W_max / grasp.gravity
+    xs = res.GetSolution(x).reshape(n, d) * W_max  # [N] at the largest weight
+    f = np.einsum("nij,nj->ni", prob.R, xs)
+    limiting = tuple(int(i) for i in np.flatnonzero(xs[:, 0] >= caps * (1.0 - LIMITING_RTOL)))
+    return WeightMargin(
+        m_max, m_max / grasp.mass, True, limiting, _readonly(f), _readonly(g), mu_, _readonly(caps)
+    )

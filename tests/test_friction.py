@@ -1,0 +1,355 @@
+"""Physics of handplan.friction: Coulomb cones, the contact-force SOCP and the attitude search."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from handplan.errors import GraspError
+from handplan.friction import optimal_attitude_friction, solve_contact_forces
+from handplan.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
+
+MU_CONE_TOL = 1e-9  # relative slack allowed on cone constraints
+
+
+def random_grasp(seed: int, n: int, dim: int = 3) -> Grasp:
+    """Contacts on a sphere of radius 5 cm whose centre is offset from the COM; normals radial (outward)."""
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform(-1, 1, size=dim) * 0.025
+    dirs = rng.normal(size=(n, dim))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    return Grasp(centre + 0.05 * dirs, dirs, mass=float(rng.uniform(0.1, 2.0)))
+
+
+def assert_physical(grasp: Grasp, g, sol, caps=None) -> None:
+    """Equilibrium holds and every force is push-only, inside its cone and below its cap."""
+    W = grasp.weight
+    assert np.linalg.norm(equilibrium_residual(grasp, g, sol.forces)) <= 1e-8 * W
+    fn = -np.einsum("ij,ij->i", sol.forces, grasp.normals)
+    np.testing.assert_allclose(fn, sol.normal_forces, atol=1e-12 * W)
+    assert (fn >= -1e-9 * W).all()
+    ft = sol.forces + fn[:, None] * grasp.normals
+    np.testing.assert_allclose(ft, sol.tangential_forces, atol=1e-12 * W)
+    assert (np.linalg.norm(ft, axis=1) <= sol.mu * fn + MU_CONE_TOL * W).all()
+    if caps is not None:
+        assert (fn <= np.asarray(caps) + 1e-9 * W).all()
+    assert sol.cost == pytest.approx(float((sol.forces**2).sum()), rel=1e-12)
+
+
+# ------------------------------------------------------------------------------------------ closed forms
+
+
+@pytest.mark.parametrize("solver", ["auto", "clarabel"])
+@pytest.mark.parametrize("mu", [0.2, 0.5, 1.3])
+def test_antipodal_pinch_needs_mg_over_2mu(solver: str, mu: float) -> None:
+    """Two fingers squeeze a box from ±x, gravity −z: friction carries the weight, each f_t = m g/2.
+
+    The cost f_n² + f_t² per finger with f_t = m g/2 fixed is least at the smallest f_n with ‖f_t‖ ≤ μ f_n,
+    i.e. f_n = m g/(2μ): both contacts on the edge of the cone (friction use 1).
+    """
+    a, m = 0.04, 0.7
+    grasp = Grasp([[a, 0, 0], [-a, 0, 0]], [[1, 0, 0], [-1, 0, 0]], mass=m)
+    sol = solve_contact_forces(grasp, [0, 0, -1], mu, solver=solver)
+    assert sol.feasible
+    W = grasp.weight
+    np.testing.assert_allclose(sol.normal_forces, W / (2 * mu), rtol=1e-7)
+    np.testing.assert_allclose(sol.friction_use, 1.0, rtol=1e-6)
+    np.testing.assert_allclose(sol.forces[:, 2], W / 2, rtol=1e-7)
+    assert sol.cost == pytest.approx(2 * ((W / (2 * mu)) ** 2 + (W / 2) ** 2), rel=1e-7)
+    assert_physical(grasp, [0, 0, -1], sol)
+
+
+def test_contacts_only_on_top_face_cannot_hold() -> None:
+    """Fingers on the top face (normals +z) can only push down; gravity also points down: infeasible."""
+    p = [[0.02, 0, 0.05], [-0.01, 0.02, 0.05], [-0.01, -0.02, 0.05]]
+    grasp = Grasp(p, [[0, 0, 1]] * 3)
+    for solver in ("auto", "clarabel"):
+        sol = solve_contact_forces(grasp, [0, 0, -1], 0.8, solver=solver)
+        assert not sol.feasible
+        assert "friction cones" in sol.reason
+        assert math.isinf(sol.cost) and np.isnan(sol.forces).all()
+        assert sol.to_dict()["forces_O_N"] is None
+
+
+def test_flipping_gravity_makes_top_face_contacts_a_table() -> None:
+    """The same contacts hold the object when gravity points +z (they support it from below)."""
+    p = [[0.02, 0, 0.05], [-0.01, 0.02, 0.05], [-0.01, -0.02, 0.05]]
+    grasp = Grasp(p, [[0, 0, 1]] * 3, mass=0.5)
+    sol = solve_contact_forces(grasp, [0, 0, 1], 0.0)
+    assert sol.feasible
+    assert sol.normal_forces.sum() == pytest.approx(grasp.weight, rel=1e-9)
+    assert_physical(grasp, [0, 0, 1], sol)
+
+
+def test_normal_force_cap_turns_pinch_infeasible_at_the_closed_form_limit() -> None:
+    a, m, mu = 0.04, 0.5, 0.5
+    grasp = Grasp([[a, 0, 0], [-a, 0, 0]], [[1, 0, 0], [-1, 0, 0]], mass=m)
+    need = grasp.weight / (2 * mu)
+    ok = solve_contact_forces(grasp, [0, 0, -1], mu, max_normal_force=need * 1.01)
+    assert ok.feasible
+    assert_physical(grasp, [0, 0, -1], ok, caps=[need * 1.01] * 2)
+    for solver in ("auto", "clarabel"):
+        bad = solve_contact_forces(
+            grasp, [0, 0, -1], mu, max_normal_force=[need * 0.99, need * 5], solver=solver
+        )
+        assert not bad.feasible and "caps" in bad.reason
+
+
+def test_two_contacts_3d_rank_deficient() -> None:
+    """Two contacts: balanced only when gravity has no moment about the contact line."""
+    grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
+    bad = solve_contact_forces(grasp, [0, 1, -1], 1.0)  # moment about the x-axis contact line
+    assert not bad.feasible and "moment about the contact line" in bad.reason
+    good = solve_contact_forces(grasp, [0.3, 0.0, -1.0], 1.0)  # in the plane y = 0 through COM and contacts
+    assert good.feasible
+    assert_physical(grasp, [0.3, 0.0, -1.0], good)
+    ref = solve_contact_forces(grasp, [0.3, 0.0, -1.0], 1.0, solver="clarabel")
+    np.testing.assert_allclose(good.forces, ref.forces, atol=2e-5 * grasp.weight)
+
+
+def test_2d_grasp_matches_clarabel() -> None:
+    grasp = Grasp([[0.03, 0.01], [-0.03, 0.0], [0.0, -0.04]], [[1, 0], [-1, 0], [0, -1]], mass=0.3)
+    for g in ([0, -1], [1, -0.2], [-0.3, 1]):
+        a = solve_contact_forces(grasp, g, 0.4)
+        b = solve_contact_forces(grasp, g, 0.4, solver="clarabel")
+        assert a.feasible == b.feasible
+        if a.feasible:
+            assert_physical(grasp, g, a)
+            np.testing.assert_allclose(a.forces, b.forces, atol=2e-5 * grasp.weight)
+
+
+# ------------------------------------------------------------------------------------------ random grasps
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(2, 5),
+    mu=st.floats(0.0, 1.5),
+    gx=st.floats(-1, 1),
+    gy=st.floats(-1, 1),
+    gz=st.floats(-1, 1),
+    capped=st.booleans(),
+)
+def test_dual_newton_agrees_with_clarabel_and_cvxpy(seed, n, mu, gx, gy, gz, capped) -> None:
+    """The purpose-built solver, Drake+Clarabel and an independent cvxpy formulation give one answer."""
+    g = np.array([gx, gy, gz])
+    if np.linalg.norm(g) < 1e-3:
+        g = np.array([0.0, 0.0, -1.0])
+    grasp = random_grasp(seed, n)
+    if grasp.rank_deficient:  # put gravity in the balanced plane
+        axis = np.cross(*grasp.contacts)
+        g = g - (g @ axis) / (axis @ axis) * axis
+        if np.linalg.norm(g) < 1e-3:
+            return
+    caps = 2.0 * grasp.weight if capped else None
+    ours = solve_contact_forces(grasp, g, mu, caps)
+    ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
+    cvx = _cvxpy_solve(grasp, g, mu, caps)
+    assert ours.feasible == ref.feasible == (cvx is not None)
+    if not ours.feasible:
+        return
+    assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
+    W = grasp.weight
+    # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
+    assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
+    assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
+    np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
+    np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
+    # friction cost ≥ frictionless (min-norm) cost at the same attitude
+    assert ours.cost >= float((min_norm_forces(grasp, g) ** 2).sum()) * (1 - 1e-9)
+
+
+def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
+    """An independent formulation: object-frame forces, cones built from the normals, cvxpy + Clarabel."""
+    import cvxpy as cp
+
+    n, d = grasp.n, grasp.dim
+    W = grasp.weight
+    gu = np.asarray(g, float) / np.linalg.norm(g)
+    f = cp.Variable((n, d))
+    cons = [cp.sum(f, axis=0) == -gu]  # units of the weight
+    L = float(np.linalg.norm(grasp.contacts, axis=1).max())
+    cons.append(
+        sum(
+            cp.hstack(
+                [
+                    p[1] * f[i, 2] - p[2] * f[i, 1],
+                    p[2] * f[i, 0] - p[0] * f[i, 2],
+                    p[0] * f[i, 1] - p[1] * f[i, 0],
+                ]
+            )
+            for i, p in enumerate(grasp.contacts / L)
+        )
+        == 0
+    )
+    for i in range(n):
+        nv = grasp.normals[i]
+        fn = -nv @ f[i]
+        cons += [fn >= 0, cp.norm(f[i] + fn * nv) <= mu * fn]
+        if cap is not None:
+            cons.append(fn <= cap / W)
+    prob = cp.Problem(cp.Minimize(cp.sum_squares(f)), cons)
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
+    if prob.status not in ("optimal", "optimal_inaccurate"):
+        return None
+    return f.value * W
+
+
+def test_cost_gradient_is_the_dual_multiplier() -> None:
+    """∂V/∂ĝ from the dual equals a central finite difference of the optimal cost."""
+    from handplan.friction import _dual_newton, _Evaluator, _Problem
+
+    grasp = random_grasp(3, 4)
+    mu = 0.6
+    prob = _Problem.build(grasp, mu, None)
+    ev = _Evaluator(prob, "auto")
+    rng = np.random.default_rng(1)
+    checked = 0
+    for _ in range(20):
+        g = rng.normal(size=3)
+        g /= np.linalg.norm(g)
+        sol = ev.solve(g)
+        if not sol.feasible:
+            continue
+        grad = ev.gradient(g, sol)
+        h = 1e-6
+        for k in range(3):
+            e = np.zeros(3)
+            e[k] = h
+            # V as a function of the unnormalized rhs −m g [ĝ; 0], differenced directly
+            cost_p = float((_dual_newton(prob, prob.rhs(g + e)[0]).x ** 2).sum()) * grasp.weight**2
+            cost_m = float((_dual_newton(prob, prob.rhs(g - e)[0]).x ** 2).sum()) * grasp.weight**2
+            fd = (cost_p - cost_m) / (2 * h)
+            assert grad[k] == pytest.approx(fd, rel=1e-4, abs=1e-6 * grasp.weight**2)
+        checked += 1
+    assert checked >= 5
+
+
+# ------------------------------------------------------------------------------------------ attitude
+
+
+def _rim_grasp() -> Grasp:
+    """Three fingertips under the rim of a mushroom-shaped object, 2 cm above its COM.
+
+    The outward normals (0.6 r̂ − 0.8 ẑ) face down and out; n·p = 0.03 − 0.016 > 0 m (outward). The theorem's
+    attitude hangs the object from the contacts (gravity −z): each finger pushes straight up with m g/3,
+    normal part 0.8·m g/3 and tangential 0.6·m g/3, inside the cone for μ ≥ 0.75.
+    """
+    ang = np.array([0.0, 2 * np.pi / 3, 4 * np.pi / 3])
+    r_hat = np.stack([np.cos(ang), np.sin(ang), np.zeros(3)], axis=1)
+    p = 0.05 * r_hat + [0, 0, 0.02]
+    nrm = 0.6 * r_hat - [0, 0, 0.8]
+    return Grasp(p, nrm, mass=0.4)
+
+
+@pytest.mark.parametrize("mu", [0.8, 2.0])
+def test_theorem_attitude_is_kept_when_its_forces_fit_the_cones(mu: float) -> None:
+    grasp = _rim_grasp()
+    frictionless = optimal_attitude(grasp)
+    np.testing.assert_allclose(frictionless.gravity_dir, [0, 0, -1], atol=1e-12)
+    res = optimal_attitude(grasp, mu=mu)  # statics dispatches to friction
+    assert res.friction.feasible
+    assert res.angle_from_theorem_rad <= 1e-12
+    assert res.cost == pytest.approx(frictionless.cost, rel=1e-9)
+    assert res.min_cost == pytest.approx(grasp.min_cost)
+    np.testing.assert_allclose(res.friction.friction_use, 0.75 / mu, rtol=1e-9)
+    # the search without the shortcut finds the same attitude
+    searched = optimal_attitude_friction(grasp, mu, check_theorem=False)
+    assert searched.angle_from_theorem_rad <= 1e-3
+    assert searched.cost == pytest.approx(grasp.min_cost, rel=1e-6)
+
+
+def test_theorem_attitude_moves_when_friction_is_too_small() -> None:
+    """Below μ = 0.75 the equal shares slip: hanging needs extra squeeze, so the bound is not attained."""
+    grasp = _rim_grasp()
+    res = optimal_attitude_friction(grasp, 0.5)
+    hanging = solve_contact_forces(grasp, [0, 0, -1], 0.5)
+    assert hanging.cost > grasp.min_cost * (1 + 1e-6)  # squeezing adds internal force
+    assert res.friction.feasible
+    assert res.cost <= hanging.cost
+    assert res.cost > grasp.min_cost * (1 + 1e-6)
+    rng = np.random.default_rng(4)
+    for g in rng.normal(size=(100, 3)):
+        assert res.cost <= solve_contact_forces(grasp, g, 0.5).cost * (1 + 1e-7)
+
+
+def test_resting_on_fingertips_is_the_theorems_antipode() -> None:
+    """Fingertips on the top face with upward normals, object upside down on them: −ĝ* is optimal."""
+    p = np.array([[0.03, 0.0, 0.05], [-0.015, 0.026, 0.05], [-0.015, -0.026, 0.05]])
+    grasp = Grasp(p, [[0, 0, 1]] * 3, mass=0.4)
+    res = optimal_attitude_friction(grasp, 0.3)
+    np.testing.assert_allclose(res.gravity_dir, -np.array(res.theorem_gravity_dir), atol=1e-12)
+    assert res.cost == pytest.approx(grasp.min_cost, rel=1e-9)
+
+
+@pytest.mark.parametrize("mu", [1.0, 0.4])
+def test_friction_optimum_beats_sampled_attitudes(mu: float) -> None:
+    p = np.array([[0.04, 0.0, 0.03], [-0.04, 0.02, 0.03], [-0.04, -0.02, 0.03]])
+    grasp = Grasp(p, [[1, 0, 0], [-1, 0, 0], [-1, 0, 0]], mass=0.3)
+    res = optimal_attitude_friction(grasp, mu)
+    assert res.friction.feasible and res.mu == mu
+    assert res.cost >= grasp.min_cost
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    rng = np.random.default_rng(2)
+    for g in rng.normal(size=(300, 3)):
+        s = solve_contact_forces(grasp, g, mu)
+        assert res.cost <= s.cost * (1 + 1e-7)
+    # the attitude's rotation puts gravity straight down
+    np.testing.assert_allclose(res.R_WO @ res.gravity_dir, [0, 0, -1], atol=1e-12)
+    assert res.to_dict()["friction"]["feasible"] is True
+
+
+def test_two_contact_search_stays_on_the_feasible_circle() -> None:
+    grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
+    res = optimal_attitude_friction(grasp, 0.7)
+    assert res.friction.feasible
+    assert abs(res.gravity_dir[1]) <= 1e-9  # in the plane y = 0 through the COM and both contacts
+    for th in np.linspace(0, 2 * np.pi, 90, endpoint=False):
+        s = solve_contact_forces(grasp, [np.cos(th), 0.0, np.sin(th)], 0.7)
+        assert res.cost <= s.cost * (1 + 1e-7)
+
+
+def test_2d_attitude_search() -> None:
+    grasp = Grasp([[0.03, 0.02], [-0.03, 0.02]], [[1, 0], [-1, 0]], mass=0.2)
+    res = optimal_attitude_friction(grasp, 0.5)
+    assert res.friction.feasible
+    for th in np.linspace(0, 2 * np.pi, 360, endpoint=False):
+        s = solve_contact_forces(grasp, [np.cos(th), np.sin(th)], 0.5)
+        assert res.cost <= s.cost * (1 + 1e-7)
+
+
+def test_no_feasible_attitude_is_a_result() -> None:
+    """Frictionless pinch above the COM: pushes that balance the moments have zero net force."""
+    grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.2)
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert not res.friction.feasible
+    assert "no attitude is feasible" in res.friction.reason
+    assert math.isinf(res.cost)
+
+
+# ------------------------------------------------------------------------------------------ bad input
+
+
+def test_bad_input_raises_grasp_error() -> None:
+    grasp = Grasp([[0.03, 0, 0], [-0.03, 0, 0]], [[1, 0, 0], [-1, 0, 0]])
+    for mu in (-0.1, float("nan"), float("inf"), "x"):
+        with pytest.raises(GraspError, match="mu must be"):
+            solve_contact_forces(grasp, [0, 0, -1], mu)
+    with pytest.raises(GraspError, match="normals"):
+        solve_contact_forces(Grasp([[0.03, 0, 0], [-0.03, 0, 0]]), [0, 0, -1], 0.5)
+    with pytest.raises(GraspError, match=r"normals\[1\].*points into the object"):
+        solve_contact_forces(Grasp([[0.03, 0, 0], [-0.03, 0, 0]], [[1, 0, 0], [1, 0, 0]]), [0, 0, -1], 0.5)
+    for cap in (0.0, -1.0, [1.0, float("nan")], [1.0, 2.0, 3.0]):
+        with pytest.raises(GraspError, match="max_normal_force"):
+            solve_contact_forces(grasp, [0, 0, -1], 0.5, max_normal_force=cap)
+    with pytest.raises(GraspError, match="unknown solver"):
+        solve_contact_forces(grasp, [0, 0, -1], 0.5, solver="mosek")
+    with pytest.raises(GraspError):
+        solve_contact_forces(grasp, [0, 0, 0], 0.5)
+    with pytest.raises(GraspError, match="mu must be"):
+        optimal_attitude(grasp, mu=-1)
