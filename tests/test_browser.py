@@ -1,0 +1,77 @@
+"""The scene and the report in a real browser: headless Chromium draws the hand and logs no errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from viewer_results import allegro_box_result
+
+from handplan.browser import find_chromium, render_page, screenshot
+from handplan.report import write_report
+from handplan.scene import write_scene_html
+
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(find_chromium() is None, reason="no Chromium found (apt-get install chromium)"),
+]
+SIZE = (960, 640)
+DIFF_LEVEL = 40  # a pixel differs when a channel differs by more than this [0–255]
+
+
+def _png_rgb(path: Path) -> np.ndarray:
+    from PIL import Image  # Pillow comes with meshcat
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def _centre(img: np.ndarray) -> np.ndarray:
+    h, w, _ = img.shape
+    return img[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4].astype(int)
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    d = tmp_path_factory.mktemp("pages")
+    r = allegro_box_result()
+    return {
+        "full": write_scene_html(r, d / "scene.html"),
+        "no_hand": write_scene_html(r, d / "no_hand.html", show_hand=False),
+        "report": write_report(r, d / "report.html"),
+        "dir": d,
+    }
+
+
+def test_scene_draws_the_hand_and_logs_no_errors(pages):
+    d = pages["dir"]
+    full = screenshot(pages["full"], d / "full.png", size=SIZE)
+    bare = screenshot(pages["no_hand"], d / "bare.png", size=SIZE)
+    assert full.errors == [] and bare.errors == [], full.errors + bare.errors
+    a, b = _centre(_png_rgb(full.png)), _centre(_png_rgb(bare.png))
+    differs = (np.abs(a - b) > DIFF_LEVEL).any(axis=-1)
+    assert differs.mean() > 0.03, f"only {differs.mean():.2%} of the centre changed with the hand drawn"
+
+    # the hand's links are torque-coloured (green → red); the bare scene has almost no such pixels
+    def coloured(img):
+        g, bl = img[..., 1], img[..., 2]
+        return ((g > bl + 60) & (g > 100)).mean()
+
+    assert coloured(a) > 0.01 > coloured(b) + 0.005
+
+
+def test_report_renders_without_errors(pages):
+    run = screenshot(pages["report"], pages["dir"] / "report.png", size=(1280, 2400))
+    assert run.errors == [], run.errors
+    assert run.title.startswith("handplan report")
+    img = _png_rgb(run.png)
+    assert (np.abs(img.astype(int) - 255) > DIFF_LEVEL).any(axis=-1).mean() > 0.05  # not a blank page
+
+
+def test_console_errors_are_caught(tmp_path):
+    page = tmp_path / "bad.html"
+    page.write_text("<html><body><script>console.error('boom'); undefinedFunction();</script></body></html>")
+    run = render_page(page, settle_s=0.2)
+    texts = [m.text for m in run.errors]
+    assert any("boom" in t for t in texts) and any("undefinedFunction" in t for t in texts)

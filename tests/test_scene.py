@@ -1,0 +1,229 @@
+"""The meshcat scene of a plan: what it contains, where, how long, in which colour."""
+
+from __future__ import annotations
+
+import re
+import urllib.request
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from viewer_results import allegro_box_result
+
+from handplan.results import write_result
+from handplan.scene import (
+    NODES,
+    nice_force_scale,
+    scene_commands,
+    scene_page,
+    start_live,
+    usage_color,
+    view,
+)
+from handplan.statics import DEFAULT_GRAVITY
+
+PREFIX = "/meshcat/"
+
+
+def _by_path(cmds):
+    out: dict[str, dict[str, dict]] = {}
+    for c in cmds:
+        out.setdefault(c["path"], {})[c["type"]] = c
+    return out
+
+
+def _matrix(cmd) -> np.ndarray:
+    return np.array(cmd["matrix"], dtype=float).reshape(4, 4).T  # meshcat sends column-major
+
+
+def _geometry(set_object_cmd) -> dict:
+    return set_object_cmd["object"]["geometries"][0]
+
+
+def _material(set_object_cmd) -> dict:
+    return set_object_cmd["object"]["materials"][0]
+
+
+@pytest.fixture(scope="module")
+def result():
+    return allegro_box_result()
+
+
+@pytest.fixture(scope="module")
+def scene(result):
+    page, info = scene_page(result)
+    return page, info, _by_path(scene_commands(page))
+
+
+def _shift(nodes) -> np.ndarray:
+    """The drawing is shifted so the COM is at the viewer's origin: X of node 'handplan' in the viewer."""
+    return _matrix(nodes[PREFIX + "handplan"]["set_transform"])
+
+
+def test_every_visual_of_the_urdf_is_a_hand_node(result, scene):
+    _, info, nodes = scene
+    urdf = ET.parse(result.hand_urdf).getroot()
+    n_visuals = sum(len(link.findall("visual")) for link in urdf.iter("link"))
+    hand_nodes = [
+        p
+        for p, c in nodes.items()
+        if p.startswith(PREFIX + NODES["hand"] + "/visuals/") and "set_object" in c
+    ]
+    assert len(hand_nodes) == n_visuals == len(info.link_usage)
+    # each mesh is the URDF's file, sent whole (meshcat's _meshfile objects carry the STL bytes)
+    for p in hand_nodes:
+        assert "set_transform" in nodes[p]
+
+
+def test_object_is_the_box_at_X_WO(result, scene):
+    _, info, nodes = scene
+    obj = nodes[PREFIX + NODES["object"]]
+    geom = _geometry(obj["set_object"])
+    assert geom["type"] == "BoxGeometry"
+    assert [geom["width"], geom["height"], geom["depth"]] == pytest.approx(result.object["size"])
+    X_viewer = _shift(nodes) @ _matrix(obj["set_transform"])
+    X_WO = np.asarray(result.X_WO)
+    np.testing.assert_allclose(np.linalg.inv(_shift(nodes)) @ X_viewer, X_WO, atol=1e-6)
+    # the camera's orbit centre (the viewer origin) is the COM
+    com_W = X_WO[:3, :3] @ np.asarray(result.com_O) + X_WO[:3, 3]
+    np.testing.assert_allclose(_shift(nodes)[:3, 3], -com_W, atol=1e-9)
+
+
+def test_one_arrow_per_contact_of_length_f_times_scale_along_f(result, scene):
+    _, info, nodes = scene
+    X_WO = np.asarray(result.X_WO)
+    p_WC = np.asarray(result.contacts_O) @ X_WO[:3, :3].T + X_WO[:3, 3]
+    f_W = np.asarray(result.forces_W)
+    arrows = sorted(
+        p.rsplit("/", 1)[1] for p in nodes if re.fullmatch(re.escape(PREFIX + NODES["forces"]) + r"/[^/]+", p)
+    )
+    assert arrows == sorted(result.fingers)
+    for k, finger in enumerate(result.fingers):
+        base = f"{PREFIX}{NODES['forces']}/{finger}"
+        shaft = _geometry(nodes[base + "/shaft"]["set_object"])
+        head = _geometry(nodes[base + "/head"]["set_object"])
+        length = shaft["height"] + head["height"]
+        assert length == pytest.approx(np.linalg.norm(f_W[k]) * info.force_scale, rel=1e-6)
+        X = _matrix(nodes[base]["set_transform"])  # relative to the (shifted) handplan node: W coordinates
+        np.testing.assert_allclose(X[:3, 3], p_WC[k], atol=1e-9)  # tail at the contact
+        np.testing.assert_allclose(X[:3, 1], f_W[k] / np.linalg.norm(f_W[k]), atol=1e-9)  # along f
+        # the head sits at the far end
+        assert _matrix(nodes[base + "/head"]["set_transform"])[1, 3] == pytest.approx(
+            shaft["height"] + 0.5 * head["height"]
+        )
+
+
+def test_weight_arrow_and_the_theorem_line(result, scene):
+    _, info, nodes = scene
+    X_WO = np.asarray(result.X_WO)
+    com_W = X_WO[:3, :3] @ np.asarray(result.com_O) + X_WO[:3, 3]
+    c_W = (np.asarray(result.contacts_O) @ X_WO[:3, :3].T + X_WO[:3, 3]).mean(axis=0)
+    base = PREFIX + NODES["weight"]
+    length = sum(_geometry(nodes[f"{base}/{part}"]["set_object"])["height"] for part in ("shaft", "head"))
+    assert length == pytest.approx(result.object["mass"] * DEFAULT_GRAVITY * info.force_scale)
+    X = _matrix(nodes[base]["set_transform"])
+    np.testing.assert_allclose(X[:3, 3], com_W, atol=1e-9)
+    np.testing.assert_allclose(X[:3, 1], [0, 0, -1], atol=1e-12)
+    # the line passes through the centroid and the COM
+    X = _matrix(nodes[PREFIX + NODES["gravity_line"]]["set_transform"])
+    u, mid = X[:3, 1], X[:3, 3]
+    for point in (com_W, c_W):
+        d = point - mid
+        assert np.linalg.norm(d - (d @ u) * u) < 1e-9
+    # at the theorem's attitude gravity (−z in W) runs along that line
+    if result.mu is None:
+        assert abs(u @ [0, 0, -1]) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_friction_cones_only_with_mu(result, scene):
+    _, _, nodes = scene
+    assert not any(p.startswith(PREFIX + NODES["cones"]) for p in nodes)
+    mu = 0.7
+    page, info = scene_page(allegro_box_result(mu))
+    nodes_mu = _by_path(scene_commands(page))
+    cones = [p for p in nodes_mu if re.fullmatch(re.escape(PREFIX + NODES["cones"]) + r"/[^/]+", p)]
+    assert info.cones and len(cones) == len(result.fingers)
+    r_mu = allegro_box_result(mu)
+    R_WO = np.asarray(r_mu.X_WO)[:3, :3]
+    for finger, n_O in zip(r_mu.fingers, np.asarray(r_mu.normals_O), strict=True):
+        c = nodes_mu[f"{PREFIX}{NODES['cones']}/{finger}"]
+        g = _geometry(c["set_object"])
+        assert g["radiusTop"] == 0.0
+        assert g["radiusBottom"] / g["height"] == pytest.approx(mu)  # half-angle atan μ
+        X = _matrix(c["set_transform"])
+        np.testing.assert_allclose(X[:3, 1], R_WO @ n_O, atol=1e-9)  # apex end along the outward normal
+
+
+def test_links_are_coloured_by_their_joints_torque_use(result, scene):
+    _, info, nodes = scene
+    use = result.torque_usage
+    for geom, joint in info.link_joint.items():
+        mat = _material(nodes[f"{PREFIX}{NODES['hand']}/visuals/{geom}"]["set_object"])
+        expected = usage_color(use.get(joint))
+        rgb = [(mat["color"] >> s & 0xFF) / 255 for s in (16, 8, 0)]
+        assert rgb == pytest.approx(expected, abs=1 / 255 + 1e-9), geom
+    r0, g0, _ = usage_color(0.0)
+    r1, g1, _ = usage_color(1.0)
+    assert g0 > 2 * r0 and r1 > 2 * g1  # green at rest, red at the limit
+    assert usage_color(3.0) == usage_color(1.0) and usage_color(float("inf")) == usage_color(None)
+
+
+def test_force_scale_is_round_and_bounds_the_longest_arrow():
+    for f in (0.013, 0.65, 1.0, 7.3, 120.0):
+        s = nice_force_scale(f, 0.06)
+        mantissa = s / 10 ** np.floor(np.log10(s))
+        assert min(abs(mantissa - m) for m in (1, 2, 2.5, 5)) < 1e-9
+        assert f * s <= 0.06 + 1e-12 and f * s > 0.06 / 2.5 - 1e-12
+
+
+def test_page_is_self_contained(scene):
+    page, _, _ = scene
+    assert "MeshCat.Viewer" in page
+    assert not re.search(r"""<(script|link|img|iframe)[^>]+(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
+    assert not re.search(r"url\(\s*['\"]?(https?:)?//", page, re.I)
+    assert "1 N = " in page  # the scale is stated in the legend
+
+
+@pytest.mark.slow
+def test_live_server_is_loopback_only_and_matches_the_static_page(result, scene):
+    _, _, nodes = scene
+    with start_live(result) as live:
+        assert live.url.startswith("http://127.0.0.1:")
+        port = int(re.match(r"http://127\.0\.0\.1:(\d+)/", live.url).group(1))
+        listening = _listening_addresses(port)
+        assert listening and all(a == "127.0.0.1" for a in listening), listening
+        with urllib.request.urlopen(live.url, timeout=10) as r:  # noqa: S310 (loopback)
+            assert b"MeshCat.Viewer" in r.read()
+        served = _by_path(scene_commands(live.vis.static_html()))  # the server's own static_html()
+        proc = live.server_proc
+    assert proc.poll() is not None  # stopped
+    assert set(served) == set(nodes)
+    for path, cmds in nodes.items():
+        assert set(served[path]) == set(cmds), path
+
+
+def _listening_addresses(port: int) -> list[str]:
+    out = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        if not Path(table).exists():
+            continue
+        for line in Path(table).read_text().splitlines()[1:]:
+            local, state = line.split()[1], line.split()[3]
+            addr, p = local.rsplit(":", 1)
+            if state == "0A" and int(p, 16) == port:  # LISTEN
+                if len(addr) == 8:
+                    out.append(".".join(str(int(addr[i : i + 2], 16)) for i in (6, 4, 2, 0)))
+                else:
+                    out.append("::" if set(addr) == {"0"} else addr)
+    return out
+
+
+def test_view_writes_the_scene_of_a_result_file(result, tmp_path):
+    path = write_result(result, tmp_path / "result.json")
+    out = view(path, html=tmp_path / "scene.html")
+    nodes = _by_path(scene_commands(out.read_text()))
+    assert PREFIX + NODES["object"] in nodes
+    assert sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4) == len(
+        result.fingers
+    )
