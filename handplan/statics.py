@@ -70,6 +70,13 @@ def _cross2(a: Array, b: Array) -> Array:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def _cross(a: Array, b: Array) -> Array:
+    """Cross product of 3-vectors along the last axis (broadcasting); faster than np.cross for small arrays."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _check_positive(name: str, value: Any) -> float:
     try:
         x = float(value)
@@ -145,9 +152,10 @@ class Grasp:
 
         c = p.mean(axis=0)
         q = p - c
-        sv = np.linalg.svd(q, compute_uv=False)
+        S = q.T @ q  # (d, d) scatter of the contacts about their centroid [m²]
+        spread2 = float(np.trace(S))  # Σ|q_i|², the sum of S's eigenvalues σ_k²
         scale = max(float(np.abs(p).max()), COINCIDENT_TOL)
-        if sv[0] <= COINCIDENT_TOL * max(1.0, scale):
+        if spread2 <= (COINCIDENT_TOL * max(1.0, scale)) ** 2:
             raise GraspError(
                 f"all {n} contacts coincide at {np.round(c, 9).tolist()} [m]; a grasp needs distinct contacts"
             )
@@ -155,14 +163,17 @@ class Grasp:
         if d == 3:
             if n == 2:
                 rank_deficient = True
-            elif sv[1] <= RANK_TOL * sv[0]:
+            # Collinear ⇔ S has rank 1 ⇔ its second elementary symmetric function
+            # e₂ = σ₁²σ₂² + σ₁²σ₃² + σ₂²σ₃² = Σ_{i<j} |q_i × q_j|² (Cauchy–Binet; no cancellation) vanishes
+            # relative to tr² — e₂/tr² ≈ (σ₂/σ₁)².
+            elif 0.5 * float((_cross(q[:, None, :], q[None, :, :]) ** 2).sum()) <= RANK_TOL**2 * spread2**2:
                 raise GraspError(
                     f"the {n} contacts {np.round(p, 6).tolist()} [m] are collinear; in 3D a grasp with n ≥ 3 "
                     "contacts needs non-collinear contacts (two contacts are accepted as a pinch)"
                 )
-            J = (q * q).sum() * np.eye(3) - q.T @ q
+            J = spread2 * np.eye(3) - S
         else:
-            J = np.array([[float((q * q).sum())]])
+            J = np.array([[spread2]])
         object.__setattr__(self, "contacts", _readonly(p))
         object.__setattr__(self, "normals", None if normals is None else _readonly(normals))
         object.__setattr__(self, "mass", mass)
@@ -252,7 +263,7 @@ def _min_norm(grasp: Grasp, g: Array) -> tuple[Array, Array]:
         mu = _cross2(F, c) / J[0, 0]
         f = F / n + mu * np.stack([-q[:, 1], q[:, 0]], axis=1)
         return f, np.array([mu])
-    t = np.cross(F, c)
+    t = _cross(F, c)
     if grasp.rank_deficient:
         # Two contacts: no force along the contact line can balance a moment about it.
         u = q[1] - q[0]
@@ -269,7 +280,7 @@ def _min_norm(grasp: Grasp, g: Array) -> tuple[Array, Array]:
         mu = np.linalg.pinv(J) @ t
     else:
         mu = np.linalg.solve(J, t)
-    return F / n + np.cross(mu, q), mu
+    return F / n + _cross(mu, q), mu
 
 
 def min_norm_forces(grasp: Grasp, gravity_dir: ArrayLike) -> Array:
@@ -319,15 +330,26 @@ def rotation_gravity_down(g_O: ArrayLike, yaw: float = 0.0) -> Array:
         a = math.atan2(-1.0, 0.0) - math.atan2(g[1], g[0])
         ca, sa = math.cos(a), math.sin(a)
         return _readonly([[ca, -sa], [sa, ca]])
-    down = np.array([0.0, 0.0, -1.0])
-    v = np.cross(g, down)
-    s, cth = float(np.linalg.norm(v)), float(g @ down)
+    # Rodrigues' formula for the rotation taking g to d = (0, 0, −1): axis k = g × d / s, angle with
+    # cos = g·d = −g_z and sin = s; written out in scalars (this runs once per plan, on 3-vectors).
+    gx, gy, gz = float(g[0]), float(g[1]), float(g[2])
+    vx, vy = -gy, gx  # g × d = (−g_y, g_x, 0)
+    s = math.hypot(vx, vy)
+    cth = -gz
     if s < 1e-12:
         R = np.eye(3) if cth > 0 else np.diag([1.0, -1.0, -1.0])
     else:
-        k = v / s
-        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-        R = np.eye(3) + s * K + (1.0 - cth) * (K @ K)
+        kx, ky = vx / s, vy / s
+        one_c = 1.0 - cth
+        R = np.array(
+            [
+                [cth + kx * kx * one_c, kx * ky * one_c, ky * s],
+                [kx * ky * one_c, cth + ky * ky * one_c, -kx * s],
+                [-ky * s, kx * s, cth],
+            ]
+        )
+    if yaw == 0.0:
+        return _readonly(R)
     cy, sy = math.cos(yaw), math.sin(yaw)
     Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
     return _readonly(Rz @ R)
@@ -449,7 +471,8 @@ def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: 
     if friction_options:
         raise GraspError(f"options {sorted(friction_options)} apply only with friction (mu=...)")
     g = theorem_gravity_dir(grasp)
-    f = min_norm_forces(grasp, g)
+    # At the theorem's direction every contact carries an equal share: f_i = −m g ĝ / n (docs/theory.md).
+    f = _readonly(np.broadcast_to(-grasp.weight / grasp.n * g, (grasp.n, grasp.dim)))
     return AttitudeResult(
         gravity_dir=g,
         cost=float((f**2).sum()),
@@ -668,7 +691,7 @@ def min_norm_forces_batch(
         perp = np.stack([-q[..., 1], q[..., 0]], axis=-1)
         f = F[:, None, :] / n + mu[:, None, None] * perp
     else:
-        t = np.cross(F, c)
+        t = _cross(F, c)
         if n == 2:
             u = q[:, 1] - q[:, 0]
             with np.errstate(invalid="ignore", divide="ignore"):
@@ -681,7 +704,7 @@ def min_norm_forces_batch(
         else:
             safe = np.where(ok[:, None, None], J, np.eye(3))
             mu = np.linalg.solve(safe, t[..., None])[..., 0]
-        f = F[:, None, :] / n + np.cross(mu[:, None, :], q)
+        f = F[:, None, :] / n + _cross(mu[:, None, :], q)
     f[~ok] = np.nan
     return f
 
