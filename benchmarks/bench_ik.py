@@ -79,6 +79,37 @@ def bench(name: str, n_targets: int, seed: int) -> dict:
             "build_s": build_s, "fails": fails}
 
 
+def _cold_ms(name: str, n_targets: int, seed: int) -> float:
+    """Median ms of what a script without a model cache pays: build the plant and programs, then solve."""
+    hand = load_hand(name)
+    rng = np.random.default_rng(seed + 1)
+    probe = ik.get_hand_model(hand)
+    targets = [make_target(probe, rng) for _ in range(n_targets)]
+    times = []
+    for k, (p, n, g) in enumerate(targets):
+        t0 = time.perf_counter()
+        model = ik.HandModel(hand)
+        ik.solve_ik(model, p, n, g, seed=k)
+        times.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(times))
+
+
+def run(smoke: bool = False) -> list[dict]:
+    """Rows for benchmarks/run.py: per hand, success rate and median solve time against a cold solve."""
+    n = 5 if smoke else 100
+    rows = []
+    for name in hand_names():
+        r = bench(name, n, seed=0)
+        cold = _cold_ms(name, 2 if smoke else 5, seed=0)
+        target = "≥ 99 % ok" + ("; median ≤ 5 ms" if name == "allegro_right" else "")
+        rows.append({
+            "benchmark": f"IK {name} [ms] ({100 * r['ok'] / r['n']:.0f} % of {r['n']} reachable targets ok)",
+            "ours": r["median_ms"], "baseline": cold, "ratio": cold / r["median_ms"],
+            "target": target + " (baseline: plant and program built per solve)",
+        })
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--smoke", action="store_true", help="5 targets per hand")

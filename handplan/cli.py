@@ -106,21 +106,6 @@ def _cmd_hands(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _write_outputs(result: Any, out: Path, html: bool) -> list[Path]:
-    from handplan.results import write_result
-
-    written = [write_result(result, out / "result.json")]
-    if html and result.X_WO:
-        try:
-            from handplan.report import write_report
-            from handplan.scene import write_scene_html
-        except ImportError:  # the viewer is optional at this stage of the pipeline
-            return written
-        written.append(write_scene_html(result, out / "scene.html"))
-        written.append(write_report(result, out / "report.html"))
-    return written
-
-
 def _summary(result: Any) -> str:
     lines = [f"status: {result.status}" + (f" — {result.reason}" if result.reason else "")]
     if result.gravity_dir_O:
@@ -144,9 +129,10 @@ def _summary(result: Any) -> str:
 
 def _run_plan(job: Any, out: Path, html: bool, quiet: bool = False) -> int:
     from handplan.planner import plan_job
+    from handplan.report import write_outputs
 
     result = plan_job(job)
-    written = _write_outputs(result, out, html)
+    written = write_outputs(result, out, html_pages=html)
     if not quiet:
         print(_summary(result))
         for p in written:

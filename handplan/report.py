@@ -412,15 +412,19 @@ iframe { width: 100%; border: 1px solid #ccc; }
 """
 
 
-def report_html(result: PlanResult, *, scene: bool = True) -> str:
-    """Return the report page as HTML text (self-contained: inline CSS, base64 plots, the scene in srcdoc)."""
+def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any] | None = None) -> str:
+    """Return the report page as HTML text (self-contained: inline CSS, base64 plots, the scene in srcdoc).
+
+    ``page`` is a ready ``scene_page(result)`` (html, info) to embed, so a caller that also writes
+    scene.html draws the scene once.
+    """
     scene_part = ""
     force_scale = None
     if scene:
         from handplan.scene import scene_page
 
         try:
-            page, info = scene_page(result)
+            page, info = page if page is not None else scene_page(result)
             force_scale = info.force_scale
             srcdoc = html.escape(page, quote=True)
             scene_part = (
@@ -452,3 +456,24 @@ def write_report(result: PlanResult, path: str | Path, **options: Any) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(report_html(result, **options), encoding="utf-8")
     return path
+
+
+def write_outputs(result: PlanResult, out_dir: str | Path, *, html_pages: bool = True) -> list[Path]:
+    """Write out_dir/result.json and, for a result with a configuration, scene.html and report.html.
+
+    Returns the paths written. The scene is drawn once and embedded in the report.
+    """
+    from handplan.results import write_result
+
+    out_dir = Path(out_dir)
+    written = [write_result(result, out_dir / "result.json")]
+    if html_pages and result.X_WO and result.q:
+        from handplan.scene import scene_page
+
+        page = scene_page(result)
+        scene_path = out_dir / "scene.html"
+        scene_path.write_text(page[0], encoding="utf-8")
+        report_path = out_dir / "report.html"
+        report_path.write_text(report_html(result, page=page), encoding="utf-8")
+        written += [scene_path, report_path]
+    return written
