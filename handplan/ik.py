@@ -1124,7 +1124,8 @@ def _solve_per_finger(model: HandModel, task: _Task, x0: Array) -> tuple[bool, A
 
 
 def _collision_solve(model: HandModel, task: _Task, q0: Array) -> Array | None:
-    """Re-solve with the hand–object minimum distance, warm-started at q0; None on failure."""
+    """q0 if it is already clear of the object, else a re-solve with the hand–object minimum distance
+    warm-started at q0; None on failure."""
     drake_geometry = _drake("geometry")
     CollisionFilterDeclaration = drake_geometry.CollisionFilterDeclaration
     GeometrySet = drake_geometry.GeometrySet
@@ -1136,6 +1137,9 @@ def _collision_solve(model: HandModel, task: _Task, q0: Array) -> Array | None:
         fid = manager.ApplyTransient(CollisionFilterDeclaration().ExcludeBetween(
             GeometrySet(touching), GeometrySet(model.object_geometry_ids)))
     try:
+        # Most first solutions already clear the object: then the constrained re-solve is not needed.
+        if model.min_hand_object_distance(q0) >= MIN_DISTANCE_M - PENETRATION_TOLERANCE_M:
+            return q0
         prg = model.program(task.fingers, True)
         _, q = _solve_program(model, prg, task, task.lower, task.upper, q0)
         if model.min_hand_object_distance(q) < MIN_DISTANCE_M - PENETRATION_TOLERANCE_M:
