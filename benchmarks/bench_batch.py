@@ -1,0 +1,172 @@
+"""Batch throughput: grasps/s with 1 and 2 local worker processes (warm), and the Dask engine.
+
+    .venv/bin/python benchmarks/bench_batch.py            # mixed, closed-form-only and Dask runs
+    .venv/bin/python benchmarks/bench_batch.py --smoke    # 40 mixed jobs, local engine only
+
+Jobs: real plans (``handplan.planner.plan_job``) of a 6 cm cube held by the TriFinger and by the Allegro
+hand, contact points moved a little per job (so no two jobs are the same), IK seeded per job. The
+"mixed" set has friction (the attitude search with friction cones) on half the jobs; the
+"closed form only" set has none: ~4 ms jobs, where the parent's per-result work (unpickle, write,
+fsync) and the round trip to the workers weigh most.
+
+Timed part: ``run_batch`` from the first submission to the last result, on *warm* workers — the pool
+is started and each worker has planned one job of each hand (so its Drake plant and Pinocchio model
+are built and cached) before the clock starts. The start-up (process spawn, imports, model build) is
+reported on its own row. The target is 2 workers ≥ 1.8× the throughput of 1 worker on a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from handplan.batch import BatchJob, local_pool, run_batch, warm_local_pool  # noqa: E402
+from handplan.jobs import job_from_dict  # noqa: E402
+
+SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
+FULL_JOBS = 240
+SMOKE_JOBS = 40
+CHEAP_JOBS_FACTOR = 4  # the closed-form-only run has this many times more jobs (they are ~30x cheaper)
+CUBE_M = 0.06  # cube edge [m]
+CUBE_MASS_KG = 0.1
+FRICTION_MU = 1.0
+MIXED_FRICTION_EVERY = 2  # half the jobs with friction: the "typical" mix
+
+
+def make_jobs(n: int, friction_every: int = 0) -> list[BatchJob]:
+    """n real jobs, alternating TriFinger and Allegro, each with slightly different contacts.
+
+    Every ``friction_every``-th pair of jobs has friction (μ = FRICTION_MU: the attitude search with
+    friction cones, ~30x the cost of the closed form); 0 means none.
+    """
+    h = CUBE_M / 2
+    entries = []
+    for i in range(n):
+        dz = 0.001 * (i % 7)  # [m]
+        dy = 0.010 + 0.001 * (i % 5)  # [m]
+        if i % 2 == 0:
+            hand = "trifinger"
+            contacts = {"finger0": [-h, 0.0, dz], "finger120": [h, dy, 0.0], "finger240": [h, -dy, 0.0]}
+        else:
+            hand = "allegro_right"
+            contacts = {"thumb": [h, 0.0, dz], "index": [-h, dy, 0.0], "middle": [-h, -dy, 0.0]}
+        d = {
+            "id": f"{hand}-{i:04d}",
+            "hand": hand,
+            "object": {"shape": "box", "size": [CUBE_M] * 3, "mass": CUBE_MASS_KG},
+            "contacts": contacts,
+            "ik": {"seed": i},
+        }
+        if friction_every and (i // 2) % friction_every == 0:
+            d["friction"] = FRICTION_MU
+        entries.append(BatchJob(d["id"], f"bench:{i}", job=job_from_dict(d)))
+    return entries
+
+
+def warm_jobs() -> list:
+    """Each hand with and without friction: what a worker plans at start, so the timed run finds its
+    models built (and the friction solver imported)."""
+    return [e.job for e in make_jobs(4, friction_every=MIXED_FRICTION_EVERY)]
+
+
+def bench_local(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
+    t0 = time.perf_counter()
+    pool = local_pool(workers, warm_jobs=warm_jobs())
+    try:
+        warm_local_pool(pool, workers)
+        startup = time.perf_counter() - t0
+        out = folder / f"local{workers}.jsonl"
+        summary = run_batch(jobs, out, workers=workers, pool=pool, progress=False)
+    finally:
+        pool.shutdown(wait=True)
+    return {"startup_s": startup, "gps": summary.grasps_per_s, "summary": summary}
+
+
+def bench_dask(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
+    from distributed import Client, LocalCluster
+
+    from handplan.batch import _warm_worker
+
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster, Client(cluster) as client:
+        client.run(_warm_worker, warm_jobs())
+        startup = time.perf_counter() - t0
+        out = folder / f"dask{workers}.jsonl"
+        summary = run_batch(jobs, out, engine="dask", client=client, progress=False)
+    return {"startup_s": startup, "gps": summary.grasps_per_s, "summary": summary}
+
+
+def speedup_row(name: str, one: dict, two: dict, n: int) -> dict:
+    return {
+        "benchmark": f"batch grasps/s, 2 local workers vs 1, {name} (warm, {n} jobs, {os.cpu_count()} cores)",
+        "ours": two["gps"],
+        "baseline": one["gps"],
+        "ratio": two["gps"] / one["gps"] if one["gps"] else float("nan"),
+        "target": SPEEDUP_TARGET,
+    }
+
+
+def run(smoke: bool) -> list[dict]:
+    """Rows {benchmark, ours, baseline, ratio, target}: 2 workers vs 1 (warm), start-up, Dask vs local."""
+    n = SMOKE_JOBS if smoke else FULL_JOBS
+    mixed = make_jobs(n, friction_every=MIXED_FRICTION_EVERY)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        one = bench_local(mixed, 1, folder)
+        two = bench_local(mixed, 2, folder)
+        rows.append(speedup_row("half with friction", one, two, n))
+        rows.append(
+            {
+                "benchmark": "batch start-up: spawn + imports + hand models [s], 2 workers vs 1",
+                "ours": two["startup_s"],
+                "baseline": one["startup_s"],
+                "ratio": two["startup_s"] / one["startup_s"],
+                "target": None,
+            }
+        )
+        print(f"statuses (2 workers, mixed): {two['summary'].counts}", file=sys.stderr)
+        if not smoke:
+            cheap = make_jobs(CHEAP_JOBS_FACTOR * n)
+            one_c = bench_local(cheap, 1, folder)
+            two_c = bench_local(cheap, 2, folder)
+            rows.append(speedup_row("closed form only (~4 ms jobs)", one_c, two_c, len(cheap)))
+            dask = bench_dask(mixed, 2, folder)
+            rows.append(
+                {
+                    "benchmark": "batch grasps/s, Dask LocalCluster 2 workers vs local pool 2 (warm, mixed)",
+                    "ours": dask["gps"],
+                    "baseline": two["gps"],
+                    "ratio": dask["gps"] / two["gps"] if two["gps"] else float("nan"),
+                    "target": None,
+                }
+            )
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smoke", action="store_true", help=f"{SMOKE_JOBS} jobs, local engine only")
+    args = ap.parse_args(argv)
+    load0 = os.getloadavg()[0]
+    rows = run(args.smoke)
+    # Other processes on the machine take cores the second worker needs: say how busy it was.
+    load1 = os.getloadavg()[0]
+    print(f"load average (1 min) before / after: {load0:.2f} / {load1:.2f} on {os.cpu_count()} cores")
+    print("| benchmark | ours | baseline | ratio | target |")
+    print("|---|---:|---:|---:|---:|")
+    for r in rows:
+        target = "" if r["target"] is None else f"≥ {r['target']:g}"
+        print(f"| {r['benchmark']} | {r['ours']:.3g} | {r['baseline']:.3g} | {r['ratio']:.2f} | {target} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
