@@ -43,6 +43,7 @@ import logging
 import math
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -723,7 +724,8 @@ def _make_solver() -> tuple[str, Any, Any]:
     raise HandError("neither SNOPT nor IPOPT is available in this Drake build")  # pragma: no cover
 
 
-_MODEL_CACHE: dict[tuple[Any, ...], HandModel] = {}
+MODEL_CACHE_SIZE = 16  # hand models (hand × object geometry) kept per process, least recently used dropped
+_MODEL_CACHE: OrderedDict[tuple[Any, ...], HandModel] = OrderedDict()
 _MODEL_CACHE_LOCK = threading.Lock()
 
 
@@ -744,7 +746,8 @@ def get_hand_model(hand: Hand, object_geometry: Any = None) -> HandModel:
             :mod:`handplan.objects` shape), or None for a bare object frame.
 
     Returns:
-        The same model object for equal (hand, geometry) pairs.
+        The same model object for equal (hand, geometry) pairs; at most ``MODEL_CACHE_SIZE`` models are
+        kept (least recently used dropped).
     """
     object_geometry = as_collision_geometry(object_geometry)
     key = (_hand_key(hand), object_geometry)
@@ -753,6 +756,10 @@ def get_hand_model(hand: Hand, object_geometry: Any = None) -> HandModel:
         if model is None:
             model = HandModel(hand, object_geometry)
             _MODEL_CACHE[key] = model
+            while len(_MODEL_CACHE) > MODEL_CACHE_SIZE:  # a batch over many object sizes stays bounded
+                _MODEL_CACHE.popitem(last=False)
+        else:
+            _MODEL_CACHE.move_to_end(key)
         return model
 
 
@@ -910,8 +917,9 @@ def solve_ik(
             tip's centre goes to p + r·n; a flat pad (``hand.pad_normals``) also turns to face −n.
         g_O: (3,) the gravity direction expressed in O (normalized here); R_WO g_O is made −ẑ_W.
         X_WO_fixed: (4, 4) fix the object pose in W (its R_WO must already satisfy R_WO g_O ≈ −ẑ_W).
-        p_WO: (3,) object position in W for a floating hand [m] (default the origin); ignored when
-            ``X_WO_fixed`` is given. A fixed-base hand's object position is free.
+        p_WO: (3,) object position in W [m]: for a floating hand the object's pose is then fixed there
+            (default the origin); for a fixed-base hand the position is fixed and the yaw stays free
+            (default: both free). Ignored when ``X_WO_fixed`` is given.
         fingers: the finger of each contact (default the hand's first n fingers).
         seed: seed of the random restarts (the result is reproducible for a given seed).
         restarts: number of random restarts after the first attempt from the nominal posture.
@@ -949,9 +957,14 @@ def solve_ik(
     with model._lock:
         x0 = model.q_nominal.copy() if q_seed is None else model.q_full(q_seed)
         X_WO0 = fixed_X_WO if fixed_X_WO is not None else _fit_object_pose(model, fingers_t, targets, R0, x0)
+        if fixed_X_WO is None and p_WO is not None:
+            X_WO0 = X_WO0.copy()
+            X_WO0[:3, 3] = np.asarray(p_WO, dtype=float).reshape(3)
         lower, upper = model.q_lower.copy(), model.q_upper.copy()
         if fixed_X_WO is not None:
             lower[model.object_q] = upper[model.object_q] = model.q_full({}, X_WO=fixed_X_WO)[model.object_q]
+        elif p_WO is not None:  # fixed-base hand: the object's position is given, its yaw stays free
+            lower[model.object_q[4:]] = upper[model.object_q[4:]] = np.asarray(p_WO, dtype=float).reshape(3)
         task = _Task(fingers_t, targets, n, g, _gravity_forms(g), R0, lower, upper, X_WO0,
                      fixed_X_WO is not None, np.random.default_rng(seed), int(restarts))
         x0 = _place(model, x0, X_WO0, task)

@@ -250,3 +250,12 @@ def test_collision_on_trifinger_excludes_only_the_touching_links():
         ids = {pair.id_A, pair.id_B}
         if ids & obj and not ids & touching:
             assert pair.distance >= -1e-4
+
+
+def test_model_cache_is_bounded_and_reuses_models():
+    hand = load_hand("allegro_right")
+    first = ik.get_hand_model(hand, ik.CollisionGeometry.box(0.05, 0.05, 0.05))
+    assert ik.get_hand_model(hand, ik.CollisionGeometry.box(0.05, 0.05, 0.05)) is first
+    for k in range(ik.MODEL_CACHE_SIZE + 2):
+        ik.get_hand_model(hand, ik.CollisionGeometry.sphere(0.02 + 0.001 * k))
+    assert ik.model_cache_info()["models"] <= ik.MODEL_CACHE_SIZE

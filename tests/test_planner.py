@@ -232,3 +232,14 @@ def test_bad_mu_and_unknown_override_joint():
         plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=-0.2)
     with pytest.raises(HandError, match="joint_99"):
         plan("allegro_right", BOX, ALLEGRO_CONTACTS, options=PlanOptions(effort_limits={"joint_99": 1.0}))
+
+
+def test_object_position_is_honoured_by_a_fixed_base_hand():
+    job = load_job(JOBS / "trifinger_cube.yaml")
+    where = (0.0, 0.0, 0.06)
+    result = plan(job.hand, job.object, job.contacts, job.mu, options=PlanOptions(object_position=where))
+    assert result.status == "ok", result.reason
+    assert np.allclose(np.asarray(result.X_WO)[:3, 3], where, atol=1e-6)
+    far = plan(job.hand, job.object, job.contacts, job.mu,
+               options=PlanOptions(object_position=(0.0, 0.0, 2.0), ik_restarts=1))
+    assert far.status == "ik_failed"
