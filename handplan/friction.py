@@ -21,6 +21,8 @@ Two solvers give the same answers (tests/test_friction.py checks them against ea
     Lagrangian, so it is the optimum (KKT). When the iterates diverge the direction y = λ/‖λ‖ is checked
     as a Farkas certificate: bᵀy > max_{f∈K} yᵀG f proves that no forces inside the cones (and caps)
     balance the weight. If Newton neither converges nor certifies, the problem is re-solved by Clarabel.
+    The iteration runs as compiled numba kernels (handplan/_friction_kernels.py) on plain float64 arrays;
+    the first solve in a fresh environment compiles them (cached in ``__pycache__`` afterwards).
 ``"clarabel"``
     The reference: Drake's MathematicalProgram solved by Clarabel (interior point), built per call.
 
@@ -30,17 +32,14 @@ largest contact distance from the COM), so tolerances are relative.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-try:  # numpy's gufunc behind np.linalg.solve, without its per-call wrapper (≈5× faster for a 6×6 system)
-    from numpy.linalg._umath_linalg import solve1 as _solve_small
-except ImportError:  # pragma: no cover - a numpy without it
-    _solve_small = np.linalg.solve
 
 from handplan.errors import GraspError
 from handplan.statics import (
@@ -90,9 +89,52 @@ REFINE_STEP_TOL_RAD = 1e-8  # stop when a step moves less than this [rad]
 REFINE_COST_RTOL = 1e-13  # ... or lowers the cost by less than this fraction [-]
 REFINE_INIT_STEP_RAD = 0.05  # the first trial step of the local descent [rad]
 THEOREM_COST_RTOL = 1e-9  # a cost within this (relative) of (m g)²/n attains the theorem's bound [-]
+SMOOTH_MIN_RTOL = 1e-9  # a tangent gradient below this (× V per REFINE_INIT_STEP_RAD) is a smooth minimum [-]
+PATTERN_INIT_STEP_RAD = 0.05  # first sampling radius of the crease search that follows the descent [rad]
+PATTERN_DIRECTIONS = 8  # gradients sampled around the point per crease-search step
+PATTERN_MIN_STEP_RAD = 1e-7  # the crease search stops below this radius [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
 
 Array = NDArray[np.float64]
+
+_KERNELS: Any = None
+
+
+def _kernels() -> Any:
+    """handplan._friction_kernels, imported on first use (numba's import costs ~0.25 s)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from handplan import _friction_kernels
+
+        _KERNELS = _friction_kernels
+    return _KERNELS
+
+
+def _params() -> Array:
+    """The Newton tolerances in the order of the kernels' P_* indices."""
+    return np.array(
+        [
+            NEWTON_TOL,
+            NEWTON_MAX_ITER,
+            NEWTON_REG,
+            NEWTON_REG_MIN,
+            ARMIJO_C,
+            ARMIJO_MAX_HALVINGS,
+            BACKTRACK_MIN,
+            BACKTRACK_MAX,
+            RESIDUAL_DECREASE,
+            CERTIFICATE_TOL,
+            UNCAPPED_FORCE_BOUND,
+            LINEAR_REGIME,
+            EXPAND_MAX,
+            EQUILIBRIUM_TOL,
+        ],
+        dtype=float,
+    )
+
+
+_PARAMS = _params()
+_NO_CAPS = np.zeros(0)
 
 
 def _readonly(a: ArrayLike) -> Array:
@@ -192,32 +234,20 @@ class _Problem:
     caps_scaled: list[float] | None  # caps / (m g)
     length: float  # [m] moment scale: the largest contact distance from the COM
     wdim: int
+    caps_arr: Array  # (n,) caps / (m g), or (0,) without caps (the kernels' form)
+    y_arr: Array  # (m,) null_y, or zeros
 
     @staticmethod
     def build(grasp: Grasp, mu: float, caps: Array | None) -> _Problem:
         normals = _check_normals(grasp)
         n, d = grasp.n, grasp.dim
-        p = grasp.contacts
-        R = _contact_frames(normals)  # (n, d, d)
-        length = float(np.sqrt(np.einsum("ij,ij->i", p, p).max()))
-        axes = R.transpose(0, 2, 1)  # (n, d axes, d)
-        if d == 2:
-            mom = (p[:, None, 0] * axes[:, :, 1] - p[:, None, 1] * axes[:, :, 0])[:, :, None]  # (n, d, 1)
-        else:
-            mom = np.cross(p[:, None, :], axes)  # (n, d, 3)
-        A3 = np.concatenate([axes, mom / length], axis=2).transpose(0, 2, 1).copy()  # (n, m, d)
+        R, A3, AAt_inv, y_arr, length = _kernels().build(grasp.contacts, normals, grasp.rank_deficient)
         m = A3.shape[1]
-        A = A3.transpose(1, 0, 2).reshape(m, n * d)
-        AAt = A @ A.T
-        null_y = None
-        if grasp.rank_deficient:
-            w, V = np.linalg.eigh(AAt)
-            null_y = V[:, 0].copy()
-            AAt_inv = np.linalg.pinv(AAt, hermitian=True)
-        else:
-            AAt_inv = np.linalg.inv(AAt)
-        caps_scaled = None if caps is None else (caps / grasp.weight).tolist()
-        return _Problem(grasp, mu, caps, R, A, A3, AAt_inv, null_y, caps_scaled, length, m)
+        A = A3.transpose(1, 0, 2).reshape(m, n * d)  # (m, n·d)
+        null_y = y_arr if grasp.rank_deficient else None
+        caps_arr = _NO_CAPS if caps is None else caps / grasp.weight
+        caps_scaled = None if caps is None else caps_arr.tolist()
+        return _Problem(grasp, mu, caps, R, A, A3, AAt_inv, null_y, caps_scaled, length, m, caps_arr, y_arr)
 
     def rhs(self, g: Array) -> tuple[Array, str | None]:
         """The scaled right-hand side for unit gravity direction g, or a reason it cannot be balanced."""
@@ -226,15 +256,19 @@ class _Problem:
         if self.null_y is not None:
             moment = float(b @ self.null_y)
             if abs(moment) > EQUILIBRIUM_TOL:
-                axis = np.cross(self.grasp.contacts[0], self.grasp.contacts[1])
-                axis_txt = np.round(axis / max(np.linalg.norm(axis), 1e-300), 6).tolist()
-                return b, (
-                    f"two contacts cannot hold gravity_dir {np.round(g, 6).tolist()}: gravity has a moment "
-                    f"about the contact line ({abs(moment):.3g} in units of m g·L); only directions "
-                    f"perpendicular to {axis_txt} can be balanced"
-                )
+                return b, _unbalanced_reason(self.grasp, g, moment)
             b -= moment * self.null_y
         return b, None
+
+
+def _unbalanced_reason(grasp: Grasp, g: Array, moment: float) -> str:
+    axis = np.cross(grasp.contacts[0], grasp.contacts[1])
+    axis_txt = np.round(axis / max(np.linalg.norm(axis), 1e-300), 6).tolist()
+    return (
+        f"two contacts cannot hold gravity_dir {np.round(g, 6).tolist()}: gravity has a moment "
+        f"about the contact line ({abs(moment):.3g} in units of m g·L); only directions "
+        f"perpendicular to {axis_txt} can be balanced"
+    )
 
 
 # ------------------------------------------------------------------------------------------ projection
@@ -246,107 +280,7 @@ class _Problem:
 # If the result exceeds the cap, the projection is onto the disk s = cap, ‖t‖ ≤ μ cap: the projection onto
 # the intersection of a convex set with a half-space lies on the half-space's boundary whenever the
 # projection onto the set alone violates it. Written per contact in plain floats: for the 2–5 contacts of a
-# grasp this is several times faster than vectorized numpy.
-
-
-def _project3(
-    s: float, a: float, c: float, mu: float, cap: float | None
-) -> tuple[list[float], list[list[float]]]:
-    r = math.sqrt(a * a + c * c)
-    if r <= mu * s:
-        p = [s, a, c]
-        J = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-    elif mu * r <= -s:
-        p = [0.0, 0.0, 0.0]
-        J = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-    else:  # here r > 0
-        k = 1.0 / (1.0 + mu * mu)
-        al = (s + mu * r) * k
-        ua, uc = a / r, c / r
-        p = [al, al * mu * ua, al * mu * uc]
-        cc = al * mu / r
-        kma, kmc = k * mu * ua, k * mu * uc
-        off = (k * mu * mu - cc) * ua * uc
-        J = [
-            [k, kma, kmc],
-            [kma, k * mu * mu * ua * ua + cc * (1.0 - ua * ua), off],
-            [kmc, off, k * mu * mu * uc * uc + cc * (1.0 - uc * uc)],
-        ]
-    if cap is not None and p[0] > cap:
-        lim = mu * cap
-        if r <= lim:
-            p = [cap, a, c]
-            J = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-        else:
-            ua, uc = a / r, c / r
-            cc = lim / r
-            p = [cap, lim * ua, lim * uc]
-            J = [
-                [0.0, 0.0, 0.0],
-                [0.0, cc * (1.0 - ua * ua), -cc * ua * uc],
-                [0.0, -cc * ua * uc, cc * (1.0 - uc * uc)],
-            ]
-    return p, J
-
-
-def _project2(s: float, a: float, mu: float, cap: float | None) -> tuple[list[float], list[list[float]]]:
-    r = abs(a)
-    if r <= mu * s:
-        p = [s, a]
-        J = [[1.0, 0.0], [0.0, 1.0]]
-    elif mu * r <= -s:
-        p = [0.0, 0.0]
-        J = [[0.0, 0.0], [0.0, 0.0]]
-    else:
-        k = 1.0 / (1.0 + mu * mu)
-        al = (s + mu * r) * k
-        u = 1.0 if a > 0.0 else -1.0
-        p = [al, al * mu * u]
-        J = [[k, k * mu * u], [k * mu * u, k * mu * mu]]
-    if cap is not None and p[0] > cap:
-        lim = mu * cap
-        if r <= lim:
-            p = [cap, a]
-            J = [[0.0, 0.0], [0.0, 1.0]]
-        else:
-            p = [cap, lim if a > 0.0 else -lim]
-            J = [[0.0, 0.0], [0.0, 0.0]]
-    return p, J
-
-
-def _project(
-    v: list[float], n: int, d: int, mu: float, caps: list[float] | None
-) -> tuple[list[float], list[list[list[float]]], float, float, float]:
-    """Project the stacked contact-frame vector v (n·d,) onto the cones.
-
-    Returns the projection (n·d,), the per-contact Jacobians (n, d, d), ⟨v, p⟩, ‖p‖² and the bound
-    Σ_i max over allowed x_i of ⟨v_i, x_i⟩ used by the infeasibility certificate (see :func:`_separation`).
-    """
-    pf: list[float] = []
-    Js = []
-    vp = pp = bound = 0.0
-    for i in range(n):
-        cap = None if caps is None else caps[i]
-        if d == 3:
-            s, a, c = v[3 * i], v[3 * i + 1], v[3 * i + 2]
-            p, J = _project3(s, a, c, mu, cap)
-            vp += s * p[0] + a * p[1] + c * p[2]
-            pi2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
-            r = math.sqrt(a * a + c * c)
-        else:
-            s, a = v[2 * i], v[2 * i + 1]
-            p, J = _project2(s, a, mu, cap)
-            vp += s * p[0] + a * p[1]
-            pi2 = p[0] * p[0] + p[1] * p[1]
-            r = abs(a)
-        pp += pi2
-        if cap is None:
-            bound += UNCAPPED_FORCE_BOUND * math.sqrt(pi2)
-        else:
-            bound += cap * max(0.0, s + mu * r)
-        pf.extend(p)
-        Js.append(J)
-    return pf, Js, vp, pp, bound
+# projection onto the set alone violates it. The kernels are in handplan/_friction_kernels.py (numba).
 
 
 # ------------------------------------------------------------------------------------------ solvers
@@ -366,83 +300,39 @@ class _RawSolution:
     reason: str | None = None
 
 
+_FAIL_REASONS = {1: "singular Newton system", 2: "line search stalled"}
+
+
+def _fail_reason(code: int) -> str:
+    return _FAIL_REASONS.get(code, f"no convergence in {NEWTON_MAX_ITER} iterations")
+
+
 def _dual_newton(prob: _Problem, b: Array, lam0: Array | None = None) -> _RawSolution:
-    """Semismooth Newton on the dual of the scaled SOCP (see the module docstring)."""
-    A, A3, mu, caps = prob.A, prob.A3, prob.mu, prob.caps_scaled
-    At = A.T
-    n, d = prob.grasp.n, prob.grasp.dim
-    m = A.shape[0]
-    nd = n * d
-    lam = prob.AAt_inv @ b if lam0 is None else np.array(lam0, dtype=float)
-    pf, Js, vp, pp, bound = _project((At @ lam).tolist(), n, d, mu, caps)
-    lb = float(lam @ b)
-    q = lb - vp + 0.5 * pp
-    p = np.array(pf)
-    grad = b - A @ p
-    diag = slice(None, None, m + 1)
-    for it in range(NEWTON_MAX_ITER + 1):
-        gnorm = max(map(abs, grad.tolist()))
-        if gnorm <= NEWTON_TOL:
-            return _RawSolution("optimal", p.reshape(n, d), lam, it)
-        sep = lb - bound
-        if sep > 0.0 and sep > CERTIFICATE_TOL * math.sqrt(float(lam @ lam)):
-            y = lam / math.sqrt(float(lam @ lam))
-            return _RawSolution("infeasible", None, y, it, _certificate_reason(prob, y))
-        if it == NEWTON_MAX_ITER:
-            break
-        AJ = np.matmul(A3, np.array(Js))  # (n, m, d): A_i J_i
-        H = AJ.transpose(1, 0, 2).reshape(m, nd) @ At
-        H.flat[diag] += max(NEWTON_REG_MIN, NEWTON_REG * gnorm)
-        step = _solve_small(H, grad)
-        if not math.isfinite(float(step @ step)):
-            return _RawSolution("failed", None, None, it, "singular Newton system")
-        slope = float(grad @ step)
-        tau = 1.0
-        for _ in range(ARMIJO_MAX_HALVINGS):
-            lam_t = lam + tau * step
-            pf_t, Js_t, vp_t, pp_t, bound_t = _project((At @ lam_t).tolist(), n, d, mu, caps)
-            lb_t = float(lam_t @ b)
-            q_t = lb_t - vp_t + 0.5 * pp_t
-            p_t = np.array(pf_t)
-            grad_t = b - A @ p_t
-            if q_t >= q + ARMIJO_C * tau * slope:
-                break
-            # Near the optimum q is flat to rounding; accept a step that shrinks the residual instead.
-            if max(map(abs, grad_t.tolist())) <= RESIDUAL_DECREASE * gnorm:
-                break
-            # Backtrack to the maximizer of the parabola through q(0), q'(0) = slope and q(tau), safeguarded.
-            drop = slope * tau - (q_t - q)
-            t_fit = 0.5 * slope * tau * tau / drop if drop > 0.0 else 0.5 * tau
-            tau = min(max(t_fit, BACKTRACK_MIN * tau), BACKTRACK_MAX * tau)
-        else:
-            return _RawSolution("failed", None, None, it, "line search stalled")
-        if tau == 1.0 and q_t - q >= LINEAR_REGIME * slope:
-            # q grows as fast as its slope predicts: a flat (recession) direction, as in an infeasible
-            # problem. Expand the step while the increase stays linear, to reach a certificate quickly.
-            for _ in range(EXPAND_MAX):
-                lam_e = lam + 2.0 * tau * step
-                pf_e, Js_e, vp_e, pp_e, bound_e = _project((At @ lam_e).tolist(), n, d, mu, caps)
-                lb_e = float(lam_e @ b)
-                q_e = lb_e - vp_e + 0.5 * pp_e
-                if q_e - q < LINEAR_REGIME * 2.0 * tau * slope:
-                    break
-                tau *= 2.0
-                lam_t, Js_t, lb_t, q_t, bound_t = lam_e, Js_e, lb_e, q_e, bound_e
-                p_t = np.array(pf_e)
-                grad_t = b - A @ p_t
-        lam, Js, lb, q, bound, p, grad = lam_t, Js_t, lb_t, q_t, bound_t, p_t, grad_t
-    return _RawSolution(
-        "failed", None, None, NEWTON_MAX_ITER, f"no convergence in {NEWTON_MAX_ITER} iterations"
+    """Semismooth Newton on the dual of the scaled SOCP (see the module docstring), warm-started at lam0."""
+    K = _kernels()
+    n, d, m = prob.grasp.n, prob.grasp.dim, prob.wdim
+    x = np.empty((n, d))
+    lam = np.empty(m)
+    warm = lam0 is not None
+    lam_in = np.asarray(lam0, dtype=float) if warm else lam
+    status, code, it = K.newton(
+        prob.A3, prob.AAt_inv, b, prob.mu, prob.caps_arr, prob.caps is not None, lam_in, warm, _PARAMS, x, lam
     )
+    if status == K.OPTIMAL:
+        return _RawSolution("optimal", x, lam, it)
+    if status == K.INFEASIBLE:
+        return _RawSolution(
+            "infeasible", None, lam, it, _certificate_reason(prob.grasp, prob.mu, prob.caps is not None, lam)
+        )
+    return _RawSolution("failed", None, None, it, _fail_reason(code))
 
 
-def _certificate_reason(prob: _Problem, y: Array) -> str:
-    d = prob.grasp.dim
-    g = prob.grasp
-    bound = "their caps" if prob.caps is not None else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
-    # (uncapped: no forces of norm below that bound exist; see _separation)
+def _certificate_reason(g: Grasp, mu: float, capped: bool, y: Array) -> str:
+    d = g.dim
+    bound = "their caps" if capped else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
+    # (uncapped: no forces of norm below that bound exist; see the comment above _RawSolution)
     return (
-        f"no contact forces inside the friction cones (mu = {prob.mu:g}) with normal forces below {bound} "
+        f"no contact forces inside the friction cones (mu = {mu:g}) with normal forces below {bound} "
         f"balance the weight {g.weight:.4g} N: every allowed force has a non-positive component along the "
         f"wrench direction {np.round(y[:d], 4).tolist()} (force) / {np.round(y[d:], 4).tolist()} (moment/L) "
         "that holding the weight needs positive"
@@ -632,6 +522,11 @@ def _check_solver(solver: Any) -> str:
     return str(solver)
 
 
+def _frozen(a: Array) -> Array:
+    a.setflags(write=False)
+    return a
+
+
 def solve_contact_forces(
     grasp: Grasp,
     gravity_dir: ArrayLike,
@@ -659,8 +554,70 @@ def solve_contact_forces(
     """
     mu_ = _check_mu(mu)
     solver = _check_solver(solver)
-    prob = _Problem.build(grasp, mu_, _check_caps(max_normal_force, grasp.n))
-    return _solve(prob, _unit_gravity_dir(grasp, gravity_dir), solver)
+    caps = _check_caps(max_normal_force, grasp.n)
+    if solver == "clarabel":
+        prob = _Problem.build(grasp, mu_, caps)
+        return _solve(prob, _unit_gravity_dir(grasp, gravity_dir), solver)
+    normals = _check_normals(grasp)
+    g = _unit_gravity_dir(grasp, gravity_dir)
+    K = _kernels()
+    W = grasp.weight
+    capped = caps is not None
+    status, code, it, f, fn, ft, use, cost, res, lam, mom = K.solve_one(
+        grasp.contacts,
+        normals,
+        g,
+        W,
+        mu_,
+        _NO_CAPS if caps is None else caps / W,
+        capped,
+        grasp.rank_deficient,
+        _NO_CAPS,
+        False,
+        _PARAMS,
+    )
+    if status == K.FAILED:  # rare: the reference solver decides
+        prob = _Problem.build(grasp, mu_, caps)
+        b, _ = prob.rhs(g)
+        return _package(prob, g, _clarabel(prob, b), f"clarabel (fallback: dual_newton {_fail_reason(code)})")
+    g = _frozen(g)
+    caps_ro = None if caps is None else _frozen(caps)
+    if status == K.OPTIMAL:
+        return FrictionSolution(
+            True,
+            _frozen(f),
+            _frozen(fn),
+            _frozen(ft),
+            _frozen(use),
+            cost,
+            None,
+            "dual_newton",
+            g,
+            mu_,
+            caps_ro,
+            it,
+            res,
+            _frozen(lam),
+        )
+    if status == K.INFEASIBLE:
+        reason, solver_name = _certificate_reason(grasp, mu_, capped, lam), "dual_newton"
+    else:
+        reason, solver_name = _unbalanced_reason(grasp, g, mom), "equilibrium check"
+    return FrictionSolution(
+        False,
+        _frozen(f),
+        _frozen(fn),
+        _frozen(ft),
+        _frozen(use),
+        math.inf,
+        reason,
+        solver_name,
+        g,
+        mu_,
+        caps_ro,
+        it,
+        math.nan,
+    )
 
 
 # ------------------------------------------------------------------------------------------ attitude
@@ -691,33 +648,105 @@ def _search_circle(grasp: Grasp) -> tuple[Array, Array] | None:
     return e1, np.cross(axis, e1)
 
 
+@functools.lru_cache(maxsize=8)
+def _sphere_grid(k: int) -> tuple[Array, NDArray[np.int64]]:
+    """The Fibonacci grid (k, 3) and, per point, the nearest earlier point (−1 for the first): warm starts."""
+    grid = _fibonacci_sphere(k)
+    C = grid @ grid.T  # (k, k) cosines
+    C[np.triu_indices(k)] = -np.inf
+    parent = np.argmax(C, axis=1).astype(np.int64)
+    parent[0] = -1
+    grid.setflags(write=False)
+    parent.setflags(write=False)
+    return grid, parent
+
+
 class _Evaluator:
-    """Cost V(ĝ) [N²] (inf where infeasible) and its gradient in O, with warm starts and a solution cache."""
+    """Cost V(ĝ) [N²] (inf where infeasible) and its gradient in O, warm-started from the last dual λ."""
 
     def __init__(self, prob: _Problem, solver: str) -> None:
         self.prob, self.solver = prob, solver
-        self.lam: Array | None = None
+        self.W2 = prob.grasp.weight**2
+        self.lam: Array | None = None  # the last optimal dual
         self.evaluations = 0
+        self._K = None if solver == "clarabel" else _kernels()
+        self._lam_t = np.empty(prob.wdim)
+        self._capped = prob.caps is not None
+        self._rank_def = prob.grasp.rank_deficient
 
-    def solve(self, g: Array) -> FrictionSolution:
+    def cost(self, g: Array) -> tuple[float, Array | None]:
+        """(V(g) [N²], λ or None); keeps λ as the next warm start when g is feasible."""
         self.evaluations += 1
-        sol = _solve(self.prob, g, self.solver, self.lam)
-        if sol.feasible and sol.dual is not None:
-            self.lam = np.array(sol.dual)
-        return sol
+        if self._K is None:
+            sol = _solve(self.prob, g, self.solver)
+            return sol.cost, None
+        P, K = self.prob, self._K
+        warm = self.lam is not None
+        lam = self._lam_t
+        st, c, _ = K.solve_at(
+            P.A3,
+            P.AAt_inv,
+            P.y_arr,
+            self._rank_def,
+            g,
+            P.mu,
+            P.caps_arr,
+            self._capped,
+            self.lam if warm else lam,
+            warm,
+            _PARAMS,
+            lam,
+        )
+        if st == K.FAILED:  # rare (degenerate duals at the edge of the feasible attitudes): Clarabel decides
+            return _solve(self.prob, g, "clarabel").cost, None
+        if st != K.OPTIMAL:
+            return math.inf, None
+        self.lam = lam.copy()
+        return c * self.W2, self.lam
 
-    def gradient(self, g: Array, sol: FrictionSolution) -> Array:
+    def batch(self, G: Array, parent: NDArray[np.int64]) -> tuple[Array, Array]:
+        """Costs (B,) [N²] and duals (B, m) at directions G (B, d); each warm-starts from its parent."""
+        B = G.shape[0]
+        self.evaluations += B
+        lam = np.zeros((B, self.prob.wdim))
+        if self._K is None:
+            return np.array([_solve(self.prob, g, self.solver).cost for g in G]), lam
+        P, K = self.prob, self._K
+        cost = np.empty(B)
+        status = np.empty(B, dtype=np.int64)
+        iters = np.empty(B, dtype=np.int64)
+        K.solve_batch(
+            P.A3,
+            P.AAt_inv,
+            P.y_arr,
+            self._rank_def,
+            G,
+            P.mu,
+            P.caps_arr,
+            self._capped,
+            parent,
+            _PARAMS,
+            cost,
+            lam,
+            status,
+            iters,
+        )
+        cost *= self.W2
+        for i in np.flatnonzero(status == K.FAILED):  # rare: Clarabel decides (no dual: λ stays 0)
+            cost[i] = _solve(self.prob, G[i], "clarabel").cost
+        return cost, lam
+
+    def gradient(self, g: Array, lam: Array | None) -> Array:
         """∂V/∂ĝ = −2 (m g)² λ_force: the dual multiplier is the sensitivity of ½‖x‖² to the rhs −[ĝ; 0]."""
-        W = self.prob.grasp.weight
         d = self.prob.grasp.dim
-        if sol.dual is not None:
-            return -2.0 * W * W * np.asarray(sol.dual)[:d]
+        if lam is not None:
+            return -2.0 * self.W2 * lam[:d]
         h = GRADIENT_STEP
         out = np.zeros(d)
         for k in range(d):
             e = np.zeros(d)
             e[k] = h
-            out[k] = (self.solve(g + e).cost - self.solve(g - e).cost) / (2.0 * h)
+            out[k] = (self.cost(g + e)[0] - self.cost(g - e)[0]) / (2.0 * h)
         return out
 
 
@@ -737,12 +766,12 @@ def _retract(g: Array, circle: tuple[Array, Array] | None) -> Array:
 
 
 def _refine(
-    ev: _Evaluator, g: Array, sol: FrictionSolution, circle: tuple[Array, Array] | None
-) -> tuple[Array, FrictionSolution]:
+    ev: _Evaluator, g: Array, cost: float, lam: Array | None, circle: tuple[Array, Array] | None
+) -> tuple[Array, float, Array | None]:
     """Riemannian gradient descent (Barzilai–Borwein steps, Armijo backtracking) on the sphere/circle."""
-    W2 = ev.prob.grasp.weight**2
-    ev.lam = None if sol.dual is None else np.array(sol.dual)
-    grad = _tangent_gradient(g, ev.gradient(g, sol), circle)
+    W2 = ev.W2
+    ev.lam = None if lam is None else lam.copy()
+    grad = _tangent_gradient(g, ev.gradient(g, lam), circle)
     alpha = REFINE_INIT_STEP_RAD / max(float(np.linalg.norm(grad)), 1e-300)
     for _ in range(REFINE_MAX_ITER):
         gn2 = float(grad @ grad)
@@ -750,23 +779,91 @@ def _refine(
             break
         while True:
             g_t = _retract(g - alpha * grad, circle)
-            sol_t = ev.solve(g_t)
-            if sol_t.cost <= sol.cost - ARMIJO_C * alpha * gn2:
+            cost_t, lam_t = ev.cost(g_t)
+            if cost_t <= cost - ARMIJO_C * alpha * gn2:
                 break
             alpha *= 0.5
+            ev.lam = None if lam is None else lam.copy()
             if alpha * math.sqrt(gn2) < REFINE_STEP_TOL_RAD:
-                ev.lam = None if sol.dual is None else np.array(sol.dual)
-                return g, sol
-        grad_t = _tangent_gradient(g_t, ev.gradient(g_t, sol_t), circle)
+                return g, cost, lam
+        grad_t = _tangent_gradient(g_t, ev.gradient(g_t, lam_t), circle)
         s, y = g_t - g, grad_t - grad
         moved = float(np.linalg.norm(s))
-        gain = sol.cost - sol_t.cost
-        g, sol, grad = g_t, sol_t, grad_t
-        if moved < REFINE_STEP_TOL_RAD or gain <= REFINE_COST_RTOL * sol.cost:
+        gain = cost - cost_t
+        g, cost, lam, grad = g_t, cost_t, lam_t, grad_t
+        if moved < REFINE_STEP_TOL_RAD or gain <= REFINE_COST_RTOL * cost:
             break
         sy = float(s @ y)
         alpha = float(s @ s) / sy if sy > 1e-30 * W2 else 2.0 * alpha  # BB1 step
-    return g, sol
+    return g, cost, lam
+
+
+def _min_norm_hull_2(P: Array) -> Array:
+    """The least-norm point of the boundary of the convex hull of the rows of P (k, dim), all in a plane.
+
+    (When the hull contains 0 the answer is not 0 but a boundary point; the caller's line search then
+    fails and shrinks its radius, as it would for 0.)
+    """
+    a, c = np.triu_indices(len(P), 1)
+    E = P[c] - P[a]  # (pairs, dim) edges
+    ee = np.einsum("ij,ij->i", E, E)
+    t = np.clip(-np.einsum("ij,ij->i", P[a], E) / np.where(ee > 0.0, ee, 1.0), 0.0, 1.0)
+    Q = np.concatenate([P, P[a] + t[:, None] * E])  # vertices and the nearest point of each edge
+    return Q[int(np.argmin(np.einsum("ij,ij->i", Q, Q)))]
+
+
+def _crease_search(
+    ev: _Evaluator, g: Array, cost: float, circle: tuple[Array, Array] | None
+) -> tuple[Array, float, bool]:
+    """Gradient sampling on the sphere/circle (Burke, Lewis & Overton); returns (ĝ, V, moved).
+
+    V has creases where the cheapest contact set changes (a contact's force reaching zero) and narrow
+    valleys along them, where plain descent stalls. The descent direction is the least-norm convex
+    combination of the tangent gradients at ĝ and at PATTERN_DIRECTIONS points a radius ε around it;
+    ε shrinks when no step along it lowers V.
+    """
+    eps = PATTERN_INIT_STEP_RAD
+    moved = False
+    ang = 2.0 * math.pi * np.arange(PATTERN_DIRECTIONS) / PATTERN_DIRECTIONS
+    for _ in range(REFINE_MAX_ITER):
+        if eps < PATTERN_MIN_STEP_RAD:
+            break
+        ev.lam = None
+        c0, lam0 = ev.cost(g)
+        if lam0 is None:
+            break
+        grads = [_tangent_gradient(g, ev.gradient(g, lam0), circle)]
+        if circle is None:
+            a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+            t1 = a - (a @ g) * g
+            t1 /= np.linalg.norm(t1)
+            dirs = np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * np.cross(g, t1)
+        else:
+            e1, e2 = circle
+            t = -(g @ e2) * e1 + (g @ e1) * e2
+            dirs = np.stack([t, -t])
+        for u in dirs:
+            g_s = _retract(g + eps * u, circle)
+            ev.lam = None if lam0 is None else lam0.copy()
+            c_s, lam_s = ev.cost(g_s)
+            if lam_s is not None:
+                gr_s = ev.gradient(g_s, lam_s)
+                grads.append(_tangent_gradient(g, gr_s, circle))
+        d = _min_norm_hull_2(np.array(grads))
+        dn = float(np.linalg.norm(d))
+        step = 4.0 * eps
+        found = False
+        while dn > 0.0 and step >= 0.25 * eps:
+            g_t = _retract(g - step * d / dn, circle)
+            ev.lam = None if lam0 is None else lam0.copy()
+            c_t, _ = ev.cost(g_t)
+            if c_t < cost - ARMIJO_C * step * dn:
+                g, cost, found, moved = g_t, c_t, True, True
+                break
+            step *= 0.5
+        if not found:
+            eps *= 0.5
+    return g, cost, moved
 
 
 def optimal_attitude_friction(
@@ -786,7 +883,8 @@ def optimal_attitude_friction(
     sphere (or a uniform grid on the circle in 2D and for two contacts in 3D, which can only be held with
     gravity in the plane through the COM and both contacts) plus the theorem's direction and its antipode,
     then Riemannian gradient descent from the best few distinct samples. The gradient is free: it is the
-    dual multiplier of the equilibrium, ∂V/∂ĝ = −2 (m g)² λ_force.
+    dual multiplier of the equilibrium, ∂V/∂ĝ = −2 (m g)² λ_force. The grid is solved in one compiled call,
+    each direction warm-started from the dual of its nearest neighbour solved before it.
 
     Args:
         grasp: contacts, outward unit normals, mass and gravity.
@@ -826,51 +924,77 @@ def optimal_attitude_friction(
             friction=sol,
         )
 
-    starts: list[tuple[float, Array, FrictionSolution]] = []
-    for g in (g_star, -g_star):
-        ev.lam = None
-        sol = ev.solve(g)
-        if check_theorem and sol.feasible and sol.cost <= grasp.min_cost * (1.0 + THEOREM_COST_RTOL):
-            return result(g, sol)  # the lower bound (m g)²/n is attained: globally optimal
-        if sol.feasible:
-            starts.append((sol.cost, g, sol))
-    sol_star = ev.solve(g_star) if not starts else None
+    # the theorem's direction and its antipode: the bound (m g)²/n attained there is the global optimum
+    pair = np.stack([g_star, -g_star])
+    pair_cost, pair_lam = ev.batch(pair, np.array([-1, -1], dtype=np.int64))
+    if check_theorem:
+        for k in range(2):
+            if pair_cost[k] <= grasp.min_cost * (1.0 + THEOREM_COST_RTOL):
+                return result(pair[k], _solve(prob, pair[k], solver, _warm(pair_lam[k], solver)))
 
     if grid_points is None:
         grid_points = GRID_POINTS_SPHERE if circle is None else GRID_POINTS_CIRCLE
     if int(grid_points) < 4:
         raise GraspError(f"grid_points must be an integer ≥ 4, got {grid_points!r}")
+    k = int(grid_points)
     if circle is None:
-        grid = _fibonacci_sphere(int(grid_points))
+        grid, parent = _sphere_grid(k)
     else:
-        th = 2.0 * math.pi * np.arange(int(grid_points)) / int(grid_points)
+        th = 2.0 * math.pi * np.arange(k) / k
         grid = np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
-    for g in grid:
-        ev.lam = None
-        sol = ev.solve(g)
-        if sol.feasible:
-            starts.append((sol.cost, g, sol))
-    if not starts:
-        assert sol_star is not None
+        parent = np.arange(-1, k - 1, dtype=np.int64)
+    grid_cost, grid_lam = ev.batch(np.ascontiguousarray(grid), parent)
+    G = np.concatenate([pair, grid])  # (2 + k, d)
+    costs = np.concatenate([pair_cost, grid_cost])
+    lams = np.concatenate([pair_lam, grid_lam])
+    feasible = np.flatnonzero(np.isfinite(costs))
+    if feasible.size == 0:
+        sol_star = _solve(prob, g_star, solver)
         reason = (
-            f"no attitude is feasible with mu = {mu_:g}: none of {len(grid)} sampled gravity directions nor "
-            "the "
+            f"no attitude is feasible with mu = {mu_:g}: none of {k} sampled gravity directions nor the "
             f"theorem's can be held; at the theorem's direction: {sol_star.reason}"
         )
-        import dataclasses
-
         return result(g_star, dataclasses.replace(sol_star, reason=reason))
 
-    starts.sort(key=lambda t: t[0])
-    chosen: list[tuple[float, Array, FrictionSolution]] = []
-    for c, g, sol in starts:
-        if all(float(g @ h) < math.cos(REFINE_SEPARATION_RAD) for _, h, _ in chosen):
-            chosen.append((c, g, sol))
+    order = feasible[np.argsort(costs[feasible], kind="stable")]
+    chosen: list[int] = []
+    cos_sep = math.cos(REFINE_SEPARATION_RAD)
+    for i in order:
+        if all(float(G[i] @ G[j]) < cos_sep for j in chosen):
+            chosen.append(int(i))
         if len(chosen) == REFINE_STARTS:
             break
-    best_g, best_sol = chosen[0][1], chosen[0][2]
-    for _, g, sol in chosen:
-        g_r, sol_r = _refine(ev, g, sol, circle)
-        if sol_r.cost < best_sol.cost:
-            best_g, best_sol = g_r, sol_r
-    return result(best_g, best_sol)
+    best_g, best_cost = G[chosen[0]], float(costs[chosen[0]])
+    for i in chosen:
+        g_r, cost_r, _ = _refine(ev, G[i], float(costs[i]), _warm(lams[i], solver), circle)
+        if cost_r < best_cost:
+            best_g, best_cost = g_r, cost_r
+    ev.lam = None
+    _, lam_b = ev.cost(best_g)
+    grad_b = _tangent_gradient(best_g, ev.gradient(best_g, lam_b), circle)
+    moved = False
+    if float(np.linalg.norm(grad_b)) * REFINE_INIT_STEP_RAD > SMOOTH_MIN_RTOL * best_cost:
+        # the descent stopped where V has a kink (not a smooth minimum): follow the crease
+        g_p, cost_p, moved = _crease_search(ev, best_g, best_cost, circle)
+    if moved:
+        ev.lam = None
+        cost_0, lam_0 = ev.cost(g_p)
+        g_p, cost_p, _ = (
+            _refine(ev, g_p, cost_0, lam_0, circle) if math.isfinite(cost_0) else (g_p, cost_p, None)
+        )
+        if cost_p < best_cost:
+            best_g, best_cost = g_p, cost_p
+    # The answer is a cold solve, as solve_contact_forces would give at that direction. Warm-started costs
+    # differ from cold ones by rounding, so a refinement that only moved by rounding is checked against the
+    # best sample solved the same way.
+    sol = _solve(prob, best_g, solver)
+    if best_g is not G[chosen[0]]:
+        sol_0 = _solve(prob, G[chosen[0]], solver)
+        if sol_0.cost <= sol.cost:
+            best_g, sol = G[chosen[0]], sol_0
+    return result(best_g, sol)
+
+
+def _warm(lam: Array, solver: str) -> Array | None:
+    """A dual usable as a warm start (None for Clarabel, which has none)."""
+    return None if solver == "clarabel" else np.array(lam)

@@ -213,10 +213,12 @@ def test_cost_gradient_is_the_dual_multiplier() -> None:
     for _ in range(20):
         g = rng.normal(size=3)
         g /= np.linalg.norm(g)
-        sol = ev.solve(g)
-        if not sol.feasible:
+        ev.lam = None
+        cost, lam = ev.cost(g)
+        if lam is None:
             continue
-        grad = ev.gradient(g, sol)
+        assert cost == pytest.approx(solve_contact_forces(grasp, g, mu, solver="clarabel").cost, rel=1e-6)
+        grad = ev.gradient(g, lam)
         h = 1e-6
         for k in range(3):
             e = np.zeros(3)
@@ -271,7 +273,7 @@ def test_theorem_attitude_moves_when_friction_is_too_small() -> None:
     hanging = solve_contact_forces(grasp, [0, 0, -1], 0.5)
     assert hanging.cost > grasp.min_cost * (1 + 1e-6)  # squeezing adds internal force
     assert res.friction.feasible
-    assert res.cost <= hanging.cost
+    assert res.cost <= hanging.cost * (1 + 1e-12)  # the theorem's ĝ* is −z only to rounding (≈1e-16)
     assert res.cost > grasp.min_cost * (1 + 1e-6)
     rng = np.random.default_rng(4)
     for g in rng.normal(size=(100, 3)):
@@ -302,6 +304,28 @@ def test_friction_optimum_beats_sampled_attitudes(mu: float) -> None:
     # the attitude's rotation puts gravity straight down
     np.testing.assert_allclose(res.R_WO @ res.gravity_dir, [0, 0, -1], atol=1e-12)
     assert res.to_dict()["friction"]["feasible"] is True
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7, 12, 21, 33])
+def test_attitude_search_beats_a_dense_grid_of_attitudes(seed: int) -> None:
+    """No direction of a 1500-point Fibonacci grid (7× the search's grid) holds the object more cheaply."""
+    n = 3 + seed % 2
+    mu = [0.3, 0.5, 0.8][seed % 3]
+    grasp = random_grasp(seed, n)
+    res = optimal_attitude_friction(grasp, mu, check_theorem=False)
+    assert res.friction.feasible
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    ref = solve_contact_forces(grasp, res.gravity_dir, mu, solver="clarabel")
+    assert res.cost == pytest.approx(ref.cost, rel=1e-6)
+    k = 1500
+    i = np.arange(k) + 0.5
+    z = 1.0 - 2.0 * i / k
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    rho = np.sqrt(1.0 - z * z)
+    dense = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+    best = min(solve_contact_forces(grasp, g, mu).cost for g in dense)
+    assert np.isfinite(best)
+    assert res.cost <= best * (1 + 1e-9)
 
 
 def test_two_contact_search_stays_on_the_feasible_circle() -> None:

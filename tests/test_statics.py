@@ -562,7 +562,9 @@ def test_planar_rotation_gravity_down_takes_g_to_minus_y(g):
 @given(unit_vectors(3))
 def test_paper_angles_3d_are_polar_angle_from_minus_z_and_azimuth(g):
     a = paper_angles(g)
-    assert math.isclose(a["phi"], math.acos(float(np.clip(-g[2], -1, 1))), abs_tol=1e-12)
+    # the defining relations cos φ = −g_z and sin φ = |g_xy| (acos alone loses precision near φ = 0, π)
+    assert math.isclose(math.cos(a["phi"]), -g[2], abs_tol=1e-12)
+    assert math.isclose(math.sin(a["phi"]), math.hypot(g[0], g[1]), abs_tol=1e-12)
     assert 0.0 <= a["phi"] <= math.pi
     if math.hypot(g[0], g[1]) > 1e-6:
         assert math.isclose(math.cos(a["theta"]), g[0] / math.hypot(g[0], g[1]), abs_tol=1e-9)
