@@ -16,6 +16,8 @@ $(STAMP): pyproject.toml
 	@test -x $(PY) || { echo "creating $(VENV) with $(PYTHON)"; $(PYTHON) -m venv $(VENV); }
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
+	@echo "compiling the friction kernels (numba; once)"
+	$(PY) -c "from handplan.friction import warm_up; warm_up()"
 	@touch $(STAMP)
 
 demo: $(STAMP)

@@ -998,3 +998,21 @@ def optimal_attitude_friction(
 def _warm(lam: Array, solver: str) -> Array | None:
     """A dual usable as a warm start (None for Clarabel, which has none)."""
     return None if solver == "clarabel" else np.array(lam)
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every friction kernel, so the first real call is fast.
+
+    ``make`` runs this once after installing; it takes ~20 s on a fresh install, well under a second after.
+    """
+    from handplan.statics import Grasp
+
+    grasp = Grasp(
+        [[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 0.0]],
+        [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+        mass=0.2,
+    )
+    solve_contact_forces(grasp, [0.0, 0.0, -1.0], 0.8)
+    optimal_attitude_friction(grasp, 0.8)
+    planar = Grasp([[0.03, 0.0], [-0.03, 0.01]], [[1.0, 0.0], [-1.0, 0.0]], mass=0.2)
+    optimal_attitude_friction(planar, 0.8)
