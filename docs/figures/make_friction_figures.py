@@ -1,4 +1,4 @@
-"""Generate the friction figures of docs/theory_friction.md (PNG files next to this script).
+"""Generate the friction figures of docs/theory.md (section 8) (PNG files next to this script).
 
 .venv/bin/python docs/figures/make_friction_figures.py
 """
