@@ -29,10 +29,10 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from handplan.errors import HandError
+from handplan.strict_yaml import load_yaml
 
 __all__ = [
     "ERD_PACKAGE",
@@ -397,34 +397,12 @@ def _load_cached(path: Path, _mtime_ns: int, _size: int) -> Hand:
     return _build(path)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A SafeLoader that rejects repeated mapping keys (PyYAML silently keeps the last one)."""
-
-
-def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    keys = []
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in keys:
-            raise HandError(f"key {key!r} appears more than once (line {key_node.start_mark.line + 1})")
-        keys.append(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
-
-
 def _read_spec(path: Path) -> dict[str, Any]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise HandError(f"cannot read hand spec {path}: {e}") from None
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
-    except HandError as e:
-        raise HandError(f"hand spec {path}: {e}") from None
-    except yaml.YAMLError as e:
-        raise HandError(f"hand spec {path} is not valid YAML: {e}") from None
+    data = load_yaml(text, source=f"hand spec {path}", error=HandError)
     if not isinstance(data, dict):
         raise HandError(f"hand spec {path} must be a YAML mapping of keys, got {type(data).__name__}")
     unknown = [k for k in data if k not in SPEC_KEYS]

@@ -23,9 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from handplan.errors import HandplanError, JobError
+from handplan.strict_yaml import load_yaml
 
 __all__ = ["Job", "PlanOptions", "job_from_dict", "load_job", "load_yaml"]
 
@@ -45,36 +44,6 @@ JOB_KEYS = {
     "ik": "{restarts: int, seed: int, collision: bool}",
 }
 IK_KEYS = {"restarts", "seed", "collision"}
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A YAML loader that rejects a mapping key written twice (PyYAML silently keeps the last)."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: dict[Any, int] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise JobError(
-                f"key {key!r} appears twice (lines {seen[key] + 1} and {key_node.start_mark.line + 1}); "
-                "each key, and each finger, may appear once"
-            )
-        seen[key] = key_node.start_mark.line
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def load_yaml(text: str, source: str = "<string>") -> Any:
-    """Parse YAML text strictly (duplicate keys rejected); errors name the source and line."""
-    try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except JobError as e:
-        raise JobError(f"{source}: {e}") from None
-    except yaml.YAMLError as e:
-        raise JobError(f"{source} is not valid YAML: {e}") from None
 
 
 def _number(key: str, value: Any, *, minimum: float | None = None, strict: bool = False) -> float:
