@@ -55,6 +55,7 @@ RANK_TOL = 1e-9  # relative singular-value threshold for collinear / coincident 
 COINCIDENT_TOL = 1e-9  # contacts whose spread is below this are one point [m]
 DEGENERATE_TOL = 1e-12  # a centroid closer to the COM than this (relative) makes every attitude optimal
 EQUILIBRIUM_TOL = 1e-9  # relative moment about a two-contact line that still counts as balanced [-]
+COLLINEAR_SCREEN = 1e-6  # e₂/tr² above this is certainly not collinear; below, the exact test decides [-]
 
 Array = NDArray[np.float64]
 
@@ -68,6 +69,12 @@ def _readonly(a: ArrayLike) -> Array:
 def _cross2(a: Array, b: Array) -> Array:
     """z component of the cross product of 2D vectors (broadcasting over leading axes)."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _frozen(a: Array) -> Array:
+    """Mark an array this module just created read-only (no copy)."""
+    a.setflags(write=False)
+    return a
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -125,6 +132,7 @@ class Grasp:
     centroid: Array = field(init=False, repr=False)  # (d,) [m]
     second_moment: Array = field(init=False, repr=False)  # (3, 3) in 3D, (1, 1) in 2D [m²]
     rank_deficient: bool = field(init=False, repr=False)  # two contacts in 3D: the contact line is free
+    degenerate: bool = field(init=False, repr=False)  # the contact centroid is at the COM
 
     def __post_init__(self) -> None:
         p = _as_points("contacts", self.contacts)
@@ -150,7 +158,7 @@ class Grasp:
         mass = _check_positive("mass", self.mass)
         gravity = _check_positive("gravity", self.gravity)
 
-        c = p.mean(axis=0)
+        c = p.sum(axis=0) / n
         q = p - c
         S = q.T @ q  # (d, d) scatter of the contacts about their centroid [m²]
         spread2 = float(np.trace(S))  # Σ|q_i|², the sum of S's eigenvalues σ_k²
@@ -166,7 +174,11 @@ class Grasp:
             # Collinear ⇔ S has rank 1 ⇔ its second elementary symmetric function
             # e₂ = σ₁²σ₂² + σ₁²σ₃² + σ₂²σ₃² = Σ_{i<j} |q_i × q_j|² (Cauchy–Binet; no cancellation) vanishes
             # relative to tr² — e₂/tr² ≈ (σ₂/σ₁)².
-            elif 0.5 * float((_cross(q[:, None, :], q[None, :, :]) ** 2).sum()) <= RANK_TOL**2 * spread2**2:
+            # The cheap form (tr² − ‖S‖²_F)/2 cancels badly near rank 1; use it only to skip the exact one.
+            elif (
+                0.5 * (spread2**2 - float((S * S).sum())) <= COLLINEAR_SCREEN * spread2**2
+                and 0.5 * float((_cross(q[:, None, :], q[None, :, :]) ** 2).sum()) <= RANK_TOL**2 * spread2**2
+            ):
                 raise GraspError(
                     f"the {n} contacts {np.round(p, 6).tolist()} [m] are collinear; in 3D a grasp with n ≥ 3 "
                     "contacts needs non-collinear contacts (two contacts are accepted as a pinch)"
@@ -174,13 +186,15 @@ class Grasp:
             J = spread2 * np.eye(3) - S
         else:
             J = np.array([[spread2]])
-        object.__setattr__(self, "contacts", _readonly(p))
-        object.__setattr__(self, "normals", None if normals is None else _readonly(normals))
+        object.__setattr__(self, "contacts", _frozen(p))  # p and normals are fresh copies of the input
+        object.__setattr__(self, "normals", None if normals is None else _frozen(normals))
         object.__setattr__(self, "mass", mass)
         object.__setattr__(self, "gravity", gravity)
-        object.__setattr__(self, "centroid", _readonly(c))
-        object.__setattr__(self, "second_moment", _readonly(J))
+        object.__setattr__(self, "centroid", _frozen(c))
+        object.__setattr__(self, "second_moment", _frozen(J))
         object.__setattr__(self, "rank_deficient", rank_deficient)
+        # every attitude is equally good when the centroid is at the COM
+        object.__setattr__(self, "degenerate", math.sqrt(float(c @ c)) <= DEGENERATE_TOL * scale)
 
     @property
     def n(self) -> int:
@@ -201,12 +215,6 @@ class Grasp:
     def min_cost(self) -> float:
         """The least cost over all attitudes, V* = (m g)²/n [N²]."""
         return self.weight**2 / self.n
-
-    @property
-    def degenerate(self) -> bool:
-        """True when the contact centroid is at the COM: then every attitude is equally good."""
-        scale = float(np.abs(self.contacts).max())
-        return bool(np.linalg.norm(self.centroid) <= DEGENERATE_TOL * scale)
 
     def with_mass(self, mass: float) -> Grasp:
         """The same contacts and normals with another mass [kg]."""
@@ -324,7 +332,7 @@ def rotation_gravity_down(g_O: ArrayLike, yaw: float = 0.0) -> Array:
     In 2D W has y up and R_WO @ ĝ = (0, −1).
     """
     g = np.asarray(g_O, dtype=float)
-    g = g / np.linalg.norm(g)
+    g = g / math.sqrt(float(g @ g))
     if g.shape == (2,):
         # rotation by angle a with R @ g = (0, -1)
         a = math.atan2(-1.0, 0.0) - math.atan2(g[1], g[0])
@@ -363,7 +371,7 @@ def paper_angles(g_O: ArrayLike) -> dict[str, float]:
     ĝ = (sin φ cos θ, sin φ sin θ, −cos φ).
     """
     g = np.asarray(g_O, dtype=float)
-    g = g / np.linalg.norm(g)
+    g = g / math.sqrt(float(g @ g))
     if g.shape == (2,):
         return {"theta": math.atan2(-g[0], -g[1])}
     # atan2 rather than acos(−g_z): accurate near φ = 0 and φ = π too
@@ -447,7 +455,7 @@ def theorem_gravity_dir(grasp: Grasp) -> Array:
         g[-1] = -1.0
         return _readonly(g)
     c = grasp.centroid
-    return _readonly(-c / np.linalg.norm(c))
+    return _frozen(c * (-1.0 / math.sqrt(float(c @ c))))
 
 
 def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: Any) -> AttitudeResult:
@@ -472,7 +480,9 @@ def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: 
         raise GraspError(f"options {sorted(friction_options)} apply only with friction (mu=...)")
     g = theorem_gravity_dir(grasp)
     # At the theorem's direction every contact carries an equal share: f_i = −m g ĝ / n (docs/theory.md).
-    f = _readonly(np.broadcast_to(-grasp.weight / grasp.n * g, (grasp.n, grasp.dim)))
+    f = np.empty((grasp.n, grasp.dim))
+    f[:] = g * (-grasp.weight / grasp.n)
+    f = _frozen(f)
     return AttitudeResult(
         gravity_dir=g,
         cost=float((f**2).sum()),
