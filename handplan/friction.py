@@ -93,6 +93,7 @@ SMOOTH_MIN_RTOL = 1e-9  # a tangent gradient below this (× V per REFINE_INIT_ST
 PATTERN_INIT_STEP_RAD = 0.05  # first sampling radius of the crease search that follows the descent [rad]
 PATTERN_DIRECTIONS = 8  # gradients sampled around the point per crease-search step
 PATTERN_MIN_STEP_RAD = 1e-7  # the crease search stops below this radius [rad]
+CREASE_COST_RTOL = 1e-10  # ... or when a step lowers the cost by less than this fraction (flat valleys) [-]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
 
 Array = NDArray[np.float64]
@@ -858,11 +859,14 @@ def _crease_search(
             ev.lam = None if lam0 is None else lam0.copy()
             c_t, _ = ev.cost(g_t)
             if c_t < cost - ARMIJO_C * step * dn:
+                gain = cost - c_t
                 g, cost, found, moved = g_t, c_t, True, True
                 break
             step *= 0.5
         if not found:
             eps *= 0.5
+        elif gain <= CREASE_COST_RTOL * cost:  # along a flat valley: more steps buy nothing
+            break
     return g, cost, moved
 
 
