@@ -50,7 +50,19 @@ def scipy_attitude(contacts: np.ndarray, mass: float, rng: np.random.Generator) 
         r = minimize(cost, rng.normal(size=3), jac=True, method="BFGS", options={"gtol": 1e-14})
         if best is None or r.fun < best.fun:
             best = r
-    return best.x / np.linalg.norm(best.x)
+    # The cost is flat to rounding within ~1e-8 rad of the minimum, so a careful user polishes the best
+    # start with Newton steps in the tangent plane (exact gradient and Hessian) to reach 1e-9 rad.
+    g = best.x / np.linalg.norm(best.x)
+    for _ in range(3):
+        a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        t1 = np.cross(g, a)
+        t1 /= np.linalg.norm(t1)
+        T = np.stack([t1, np.cross(g, t1)], axis=1)  # (3, 2) tangent basis at g
+        V = float(g @ A @ g)
+        step = np.linalg.solve(T.T @ (A - V * np.eye(3)) @ T, -(T.T @ (A @ g)))
+        g = g + T @ step
+        g /= np.linalg.norm(g)
+    return g
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> float:

@@ -32,11 +32,13 @@ MEDIAN_TARGET_S = 5e-3  # on allegro_right
 
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
     w, x, y, z = (v := rng.normal(size=4)) / np.linalg.norm(v)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def make_target(model: ik.HandModel, rng: np.random.Generator):
@@ -74,9 +76,17 @@ def bench(name: str, n_targets: int, seed: int) -> dict:
         if not res.success:
             fails.append(res.reason)
     t = np.array(times)
-    return {"hand": name, "n": n_targets, "ok": ok, "median_ms": 1e3 * np.median(t),
-            "p90_ms": 1e3 * np.quantile(t, 0.9), "max_ms": 1e3 * t.max(), "mean_restarts": np.mean(restarts),
-            "build_s": build_s, "fails": fails}
+    return {
+        "hand": name,
+        "n": n_targets,
+        "ok": ok,
+        "median_ms": 1e3 * np.median(t),
+        "p90_ms": 1e3 * np.quantile(t, 0.9),
+        "max_ms": 1e3 * t.max(),
+        "mean_restarts": np.mean(restarts),
+        "build_s": build_s,
+        "fails": fails,
+    }
 
 
 def _cold_ms(name: str, n_targets: int, seed: int) -> float:
@@ -102,11 +112,15 @@ def run(smoke: bool = False) -> list[dict]:
         r = bench(name, n, seed=0)
         cold = _cold_ms(name, 2 if smoke else 5, seed=0)
         target = "≥ 99 % ok" + ("; median ≤ 5 ms" if name == "allegro_right" else "")
-        rows.append({
-            "benchmark": f"IK {name} [ms] ({100 * r['ok'] / r['n']:.0f} % of {r['n']} reachable targets ok)",
-            "ours": r["median_ms"], "baseline": cold, "ratio": cold / r["median_ms"],
-            "target": target + " (baseline: plant and program built per solve)",
-        })
+        rows.append(
+            {
+                "benchmark": f"IK {name} [ms] ({100 * r['ok'] / r['n']:.0f} % of {r['n']} reachable targets ok)",
+                "ours": r["median_ms"],
+                "baseline": cold,
+                "ratio": cold / r["median_ms"],
+                "target": target + " (baseline: plant and program built per solve)",
+            }
+        )
     return rows
 
 
@@ -120,20 +134,24 @@ def main(argv: list[str] | None = None) -> int:
     n = 5 if args.smoke else args.targets
     rows = [bench(h, n, args.seed) for h in (args.hands or hand_names())]
     print(f"IK on FK-generated reachable targets ({model_solver()}; {n} per hand)\n")
-    print("| hand | targets | success | median [ms] | p90 [ms] | max [ms] | mean restarts "
-          "| model build [s] |")
+    print(
+        "| hand | targets | success | median [ms] | p90 [ms] | max [ms] | mean restarts | model build [s] |"
+    )
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(f"| {r['hand']} | {r['n']} | {100 * r['ok'] / r['n']:.1f} % | {r['median_ms']:.2f} | "
-              f"{r['p90_ms']:.2f} | {r['max_ms']:.1f} | {r['mean_restarts']:.2f} | {r['build_s']:.2f} |")
+        print(
+            f"| {r['hand']} | {r['n']} | {100 * r['ok'] / r['n']:.1f} % | {r['median_ms']:.2f} | "
+            f"{r['p90_ms']:.2f} | {r['max_ms']:.1f} | {r['mean_restarts']:.2f} | {r['build_s']:.2f} |"
+        )
     for r in rows:
         for reason in r["fails"][:3]:
             print(f"\nfailure ({r['hand']}): {reason}")
     if args.smoke:
         return 0  # too few targets for the success-rate target; the smoke run only shows it works
     bad = [r["hand"] for r in rows if r["ok"] / r["n"] < SUCCESS_TARGET]
-    slow = [r["hand"] for r in rows
-            if r["hand"] == "allegro_right" and r["median_ms"] > 1e3 * MEDIAN_TARGET_S]
+    slow = [
+        r["hand"] for r in rows if r["hand"] == "allegro_right" and r["median_ms"] > 1e3 * MEDIAN_TARGET_S
+    ]
     if bad or slow:
         print(f"\nbelow target: success {bad}, median time {slow}")
     return 0

@@ -67,11 +67,19 @@ def run(smoke: bool = False) -> list[dict]:
     jobs = _jobs(10 if smoke else 200, rng)
     rate, ok = _rate(jobs, None)
     rate_mu, ok_mu = _rate(jobs[: max(5, len(jobs) // 4)], 0.8)
-    cold = _cold_plan_s(jobs[:3 if smoke else 10])
+    cold = _cold_plan_s(jobs[: 3 if smoke else 10])
     t0 = time.perf_counter()
     p = subprocess.run(
-        [str(ROOT / ".venv" / "bin" / "handplan"), "demo", "--no-html", "--out", str(ROOT / "out" / "bench-demo")],
-        capture_output=True, text=True, timeout=300,
+        [
+            str(ROOT / ".venv" / "bin" / "handplan"),
+            "demo",
+            "--no-html",
+            "--out",
+            str(ROOT / "out" / "bench-demo"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     demo_s = time.perf_counter() - t0
     if p.returncode != 0:
@@ -79,17 +87,24 @@ def run(smoke: bool = False) -> list[dict]:
     return [
         {
             "benchmark": f"plan() warm, allegro, no friction [grasps/s] ({ok}/{len(jobs)} ok)",
-            "ours": rate, "baseline": 1.0 / cold, "ratio": rate * cold,
+            "ours": rate,
+            "baseline": 1.0 / cold,
+            "ratio": rate * cold,
             "target": f"≥ {TARGET_RATE:g}/s on one core (baseline: models rebuilt per grasp)",
         },
         {
             "benchmark": f"plan() warm, allegro, μ = 0.8 [grasps/s] ({ok_mu} ok)",
-            "ours": rate_mu, "baseline": 1.0 / cold, "ratio": rate_mu * cold,
+            "ours": rate_mu,
+            "baseline": 1.0 / cold,
+            "ratio": rate_mu * cold,
             "target": f"≥ {TARGET_RATE:g}/s on one core",
         },
         {
             "benchmark": "`handplan demo` cold wall time [s]",
-            "ours": demo_s, "baseline": None, "ratio": None, "target": f"≤ {TARGET_COLD_S:g} s",
+            "ours": demo_s,
+            "baseline": None,
+            "ratio": None,
+            "target": f"≤ {TARGET_COLD_S:g} s",
         },
     ]
 

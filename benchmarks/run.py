@@ -39,7 +39,9 @@ def table(rows: list[dict]) -> str:
     lines = ["| benchmark | ours | baseline | ratio | target |", "|---|---:|---:|---:|---|"]
     for r in rows:
         ratio = "—" if r.get("ratio") is None else f"{r['ratio']:.3g}×"
-        lines.append(f"| {r['benchmark']} | {_fmt(r['ours'])} | {_fmt(r.get('baseline'))} | {ratio} | {r['target']} |")
+        lines.append(
+            f"| {r['benchmark']} | {_fmt(r['ours'])} | {_fmt(r.get('baseline'))} | {ratio} | {r['target']} |"
+        )
     return "\n".join(lines)
 
 

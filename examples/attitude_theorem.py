@@ -12,4 +12,6 @@ print("gravity direction in O:", best.gravity_dir.round(4), " V* =", round(best.
 rng = np.random.default_rng(0)
 dirs = rng.normal(size=(10_000, 3))
 costs = [contact_force_cost(grasp, d) for d in dirs]
-print(f"least V over 10,000 random attitudes: {min(costs):.5f} N² (never below V*: {min(costs) >= best.cost})")
+print(
+    f"least V over 10,000 random attitudes: {min(costs):.5f} N² (never below V*: {min(costs) >= best.cost})"
+)

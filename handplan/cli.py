@@ -52,7 +52,9 @@ def _parse_points(text: str, what: str) -> np.ndarray:
     try:
         pts = [[float(v) for v in r.replace(" ", ",").split(",") if v] for r in rows]
     except ValueError:
-        raise JobError(f"{what} must look like 'x,y,z; x,y,z; ...' (numbers in metres), got {text!r}") from None
+        raise JobError(
+            f"{what} must look like 'x,y,z; x,y,z; ...' (numbers in metres), got {text!r}"
+        ) from None
     if not pts or len({len(p) for p in pts}) != 1:
         raise JobError(f"{what} must be points of equal dimension 2 or 3 separated by ';', got {text!r}")
     return np.array(pts, dtype=float)
@@ -77,7 +79,9 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     if result.degenerate:
         print("the contact centroid is at the centre of mass: every attitude is equally good")
     print("gravity direction in O: [" + ", ".join(f"{x:+.6f}" for x in g) + "]")
-    print("paper angles [deg]:     " + ", ".join(f"{k} = {np.degrees(v):.3f}" for k, v in result.angles.items()))
+    print(
+        "paper angles [deg]:     " + ", ".join(f"{k} = {np.degrees(v):.3f}" for k, v in result.angles.items())
+    )
     print(f"cost V = Σ|f|²:         {result.cost:.6g} N²   (theorem V* = (mg)²/n = {result.min_cost:.6g} N²)")
     if result.mu is not None:
         fr = result.friction
@@ -98,10 +102,14 @@ def _cmd_hands(args: argparse.Namespace) -> int:
         base = "floating" if h.floating else "fixed"
         rows.append((name, base, ", ".join(h.fingers), h.description))
     if args.json:
-        print(json.dumps([{"name": n, "base": b, "fingers": f.split(", "), "description": d} for n, b, f, d in rows]))
+        print(
+            json.dumps(
+                [{"name": n, "base": b, "fingers": f.split(", "), "description": d} for n, b, f, d in rows]
+            )
+        )
         return EXIT_OK
     width = max(len(r[0]) for r in rows)
-    for name, base, fingers, desc in rows:
+    for name, base, fingers, _ in rows:
         print(f"{name:<{width}}  {base:<8}  {fingers}")
     return EXIT_OK
 
@@ -110,7 +118,9 @@ def _summary(result: Any) -> str:
     lines = [f"status: {result.status}" + (f" — {result.reason}" if result.reason else "")]
     if result.gravity_dir_O:
         g = ", ".join(f"{x:+.4f}" for x in result.gravity_dir_O)
-        lines.append(f"attitude: gravity along [{g}] in O; cost {result.cost:.4g} N² (theorem V* {result.min_cost:.4g} N²)")
+        lines.append(
+            f"attitude: gravity along [{g}] in O; cost {result.cost:.4g} N² (theorem V* {result.min_cost:.4g} N²)"
+        )
     if result.ik.solver:
         ik = result.ik
         lines.append(

@@ -371,8 +371,9 @@ def _spec_path(name_or_path: str | Path) -> Path:
     if isinstance(name_or_path, Path):
         p = name_or_path
     elif isinstance(name_or_path, str):
-        looks_like_path = ("/" in name_or_path or "\\" in name_or_path
-                           or name_or_path.endswith((".yaml", ".yml")))
+        looks_like_path = (
+            "/" in name_or_path or "\\" in name_or_path or name_or_path.endswith((".yaml", ".yml"))
+        )
         if not looks_like_path:
             p = robots_dir() / f"{name_or_path}.yaml"
             if not p.is_file():
@@ -455,11 +456,13 @@ def _rpy_to_R(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation matrix of URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), shape (3, 3)."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def _is_glob(key: str) -> bool:
@@ -468,7 +471,7 @@ def _is_glob(key: str) -> bool:
 
 def _resolve_uri(uri: str, base_dir: Path, package_map: Mapping[str, Path], urdf: Path) -> Path:
     if uri.startswith(PACKAGE_URI):
-        pkg, _, rel = uri[len(PACKAGE_URI):].partition("/")
+        pkg, _, rel = uri[len(PACKAGE_URI) :].partition("/")
         if pkg not in package_map:
             raise HandError(
                 f"{urdf}: {uri!r} names ROS package {pkg!r}, which is not known; known packages: "
@@ -476,7 +479,7 @@ def _resolve_uri(uri: str, base_dir: Path, package_map: Mapping[str, Path], urdf
             )
         return package_map[pkg] / rel
     if uri.startswith(FILE_URI):
-        return Path(uri[len(FILE_URI):])
+        return Path(uri[len(FILE_URI) :])
     p = Path(uri)
     return p if p.is_absolute() else base_dir / p
 
@@ -516,8 +519,10 @@ def _joint_infos(root: ET.Element, urdf: Path) -> tuple[list[JointInfo], dict[st
         parent_of[child] = parent
         joint_of[child] = name
         if jtype in UNSUPPORTED_TYPES:
-            raise HandError(f"URDF {urdf}: joint {name!r} has type {jtype!r}; supported: fixed, "
-                            f"{', '.join(MOVABLE_TYPES)}")
+            raise HandError(
+                f"URDF {urdf}: joint {name!r} has type {jtype!r}; supported: fixed, "
+                f"{', '.join(MOVABLE_TYPES)}"
+            )
         if jtype not in MOVABLE_TYPES:
             continue
         lim = j.find("limit")
@@ -533,13 +538,21 @@ def _joint_infos(root: ET.Element, urdf: Path) -> tuple[list[JointInfo], dict[st
             axis = np.array([float(v) for v in xyz.split()])
         axis = axis / np.linalg.norm(axis)
         mimic = j.find("mimic")
-        joints.append(JointInfo(
-            name=name, type=jtype, parent=parent, child=child,
-            lower=lower, upper=upper, effort=_float_attr(lim, "effort", math.inf),
-            axis=(float(axis[0]), float(axis[1]), float(axis[2])),
-            mimic=None if mimic is None else _req_attr(mimic, "joint", f"the <mimic> of {name!r}", urdf),
-            multiplier=_float_attr(mimic, "multiplier", 1.0), offset=_float_attr(mimic, "offset", 0.0),
-        ))
+        joints.append(
+            JointInfo(
+                name=name,
+                type=jtype,
+                parent=parent,
+                child=child,
+                lower=lower,
+                upper=upper,
+                effort=_float_attr(lim, "effort", math.inf),
+                axis=(float(axis[0]), float(axis[1]), float(axis[2])),
+                mimic=None if mimic is None else _req_attr(mimic, "joint", f"the <mimic> of {name!r}", urdf),
+                multiplier=_float_attr(mimic, "multiplier", 1.0),
+                offset=_float_attr(mimic, "offset", 0.0),
+            )
+        )
     return joints, parent_of, joint_of
 
 
@@ -666,8 +679,10 @@ def _build(path: Path) -> Hand:
     pad_normals: dict[str, NDArray[np.float64]] = {}
     for finger, vec in _as_mapping(path, "pad_normals", spec.get("pad_normals", {})).items():
         if finger not in tip_frames:
-            raise HandError(f"hand spec {path}: pad_normals names unknown finger {finger!r}; "
-                            f"fingers are: {', '.join(fingers)}")
+            raise HandError(
+                f"hand spec {path}: pad_normals names unknown finger {finger!r}; "
+                f"fingers are: {', '.join(fingers)}"
+            )
         n_T = _as_vec3(path, f"pad_normals.{finger}", vec)
         if abs(np.linalg.norm(n_T) - 1.0) > UNIT_TOL:
             raise HandError(f"hand spec {path}: pad_normals {finger!r} must be a unit vector, got {vec!r}")

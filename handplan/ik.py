@@ -127,8 +127,9 @@ class CollisionGeometry:
 
     def __post_init__(self) -> None:
         if self.kind not in SHAPE_KINDS:
-            raise GraspError(f"unknown collision geometry kind {self.kind!r}; kinds are: "
-                             f"{', '.join(SHAPE_KINDS)}")
+            raise GraspError(
+                f"unknown collision geometry kind {self.kind!r}; kinds are: {', '.join(SHAPE_KINDS)}"
+            )
         expected = {"box": 3, "sphere": 1, "cylinder": 2, "convex": 0}[self.kind]
         if len(self.size) != expected:
             raise GraspError(f"collision geometry {self.kind!r} needs {expected} sizes, got {self.size!r}")
@@ -178,8 +179,10 @@ def as_collision_geometry(obj: Any) -> CollisionGeometry | None:
         return CollisionGeometry.cylinder(obj.radius, obj.length)
     if kind == "mesh":
         return CollisionGeometry.convex(np.asarray(obj.as_trimesh().vertices, dtype=float))
-    raise GraspError(f"cannot use {obj!r} as collision geometry; accepted: a handplan.objects shape "
-                     f"({', '.join(('box', 'sphere', 'cylinder', 'mesh'))}) or a CollisionGeometry")
+    raise GraspError(
+        f"cannot use {obj!r} as collision geometry; accepted: a handplan.objects shape "
+        f"({', '.join(('box', 'sphere', 'cylinder', 'mesh'))}) or a CollisionGeometry"
+    )
 
 
 def _pose_tuple(X: ArrayLike | None) -> tuple[tuple[float, ...], ...]:
@@ -252,8 +255,14 @@ def _quat_rotation_forms() -> Array:
             A[k, j, 1 + k, 1 + j] += 1.0
             A[k, j, 1 + j, 1 + k] += 1.0
     # 2 w [v]×: [v]× = [[0, −z, y], [z, 0, −x], [−y, x, 0]]
-    cross = {(0, 1): (3, -1.0), (0, 2): (2, 1.0), (1, 0): (3, 1.0), (1, 2): (1, -1.0), (2, 0): (2, -1.0),
-             (2, 1): (1, 1.0)}
+    cross = {
+        (0, 1): (3, -1.0),
+        (0, 2): (2, 1.0),
+        (1, 0): (3, 1.0),
+        (1, 2): (1, -1.0),
+        (2, 0): (2, -1.0),
+        (2, 1): (1, 1.0),
+    }
     for (k, j), (idx, sign) in cross.items():
         A[k, j, 0, idx] += sign
         A[k, j, idx, 0] += sign
@@ -393,8 +402,9 @@ class HandModel:
         try:
             instances = parser.AddModelsFromString(_drake_urdf_text(hand), "urdf")
         except RuntimeError as exc:  # pragma: no cover - a registered hand parses
-            raise HandError(f"Drake cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): "
-                            f"{exc}") from exc
+            raise HandError(
+                f"Drake cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}"
+            ) from exc
         finally:
             drake_log.setLevel(level)
         self.model_instances = tuple(instances)
@@ -406,8 +416,10 @@ class HandModel:
         X_WB = np.asarray(hand.X_WB, dtype=float)
         if hand.floating:
             if len(roots) != 1:
-                raise HandError(f"floating hand {hand.name!r} must have one free root link, found "
-                                f"{[b.name() for b in roots]}")
+                raise HandError(
+                    f"floating hand {hand.name!r} must have one free root link, found "
+                    f"{[b.name() for b in roots]}"
+                )
         else:
             for b in roots:  # a root welded to nothing yet goes on the mount; 'world' is welded already
                 plant.WeldFrames(plant.world_frame(), b.body_frame(), RigidTransform(X_WB))
@@ -415,8 +427,10 @@ class HandModel:
 
         obj_instance = plant.AddModelInstance(OBJECT_BODY_NAME)
         self.object_body = plant.AddRigidBody(
-            OBJECT_BODY_NAME, obj_instance,
-            SpatialInertia.SolidSphereWithMass(OBJECT_BODY_MASS_KG, OBJECT_BODY_RADIUS_M))
+            OBJECT_BODY_NAME,
+            obj_instance,
+            SpatialInertia.SolidSphereWithMass(OBJECT_BODY_MASS_KG, OBJECT_BODY_RADIUS_M),
+        )
         self.object_geometry_ids: list[Any] = []
         if geometry is not None:
             if geometry.kind == "box":
@@ -428,8 +442,12 @@ class HandModel:
             else:
                 shape = Convex(np.asarray(geometry.vertices, dtype=float).T, "handplan_object_hull")
             gid = plant.RegisterCollisionGeometry(
-                self.object_body, RigidTransform(np.asarray(geometry.X_OG, dtype=float)), shape,
-                "object", ProximityProperties())
+                self.object_body,
+                RigidTransform(np.asarray(geometry.X_OG, dtype=float)),
+                shape,
+                "object",
+                ProximityProperties(),
+            )
             self.object_geometry_ids.append(gid)
         plant.Finalize()
         self.diagram = builder.Build()
@@ -468,14 +486,20 @@ class HandModel:
         for f in hand.fingers:
             for j in hand.finger_joints[f]:
                 if j not in self.joint_index:
-                    raise HandError(f"hand {hand.name!r} finger {f!r} names joint {j!r}, which is not a "
-                                    f"movable joint of its URDF; joints are: {', '.join(self.joint_names)}")
-        self.finger_q = {f: np.array([self.joint_index[j] for j in hand.finger_joints[f]], dtype=int)
-                         for f in hand.fingers}
+                    raise HandError(
+                        f"hand {hand.name!r} finger {f!r} names joint {j!r}, which is not a "
+                        f"movable joint of its URDF; joints are: {', '.join(self.joint_names)}"
+                    )
+        self.finger_q = {
+            f: np.array([self.joint_index[j] for j in hand.finger_joints[f]], dtype=int) for f in hand.fingers
+        }
         sets = [set(v.tolist()) for v in self.finger_q.values()]
         covered = set().union(*sets) if sets else set()
-        self.separable = (not hand.floating and sum(len(s) for s in sets) == len(covered)
-                          and covered == set(self.hand_q.tolist()))
+        self.separable = (
+            not hand.floating
+            and sum(len(s) for s in sets) == len(covered)
+            and covered == set(self.hand_q.tolist())
+        )
         self.tip_frames = {}
         for f in hand.fingers:
             link = hand.tip_frames[f]
@@ -484,8 +508,11 @@ class HandModel:
             self.tip_frames[f] = plant.GetFrameByName(link)
 
         # Flat pads (e.g. a parallel gripper): finger -> (3,) unit pad normal in its tip frame.
-        self.pad_axes = {f: np.asarray(v, dtype=float) / np.linalg.norm(v)
-                         for f, v in getattr(hand, "pad_normals", {}).items() if f in self.tip_frames}
+        self.pad_axes = {
+            f: np.asarray(v, dtype=float) / np.linalg.norm(v)
+            for f, v in getattr(hand, "pad_normals", {}).items()
+            if f in self.tip_frames
+        }
 
         # Nominal configuration: nominal posture (clipped to limits), palm at X_WB, object at the origin.
         q0 = plant.GetDefaultPositions().copy()
@@ -494,8 +521,9 @@ class HandModel:
         # URDF <mimic> couplings q_j = multiplier·q_m + offset, imposed as linear equalities.
         self.mimic: tuple[tuple[int, int, float, float], ...] = tuple(
             (self.joint_index[j.name], self.joint_index[j.mimic], float(j.multiplier), float(j.offset))
-            for j in hand.joints if j.mimic is not None and j.name in self.joint_index
-            and j.mimic in self.joint_index)
+            for j in hand.joints
+            if j.mimic is not None and j.name in self.joint_index and j.mimic in self.joint_index
+        )
         q0[self.hand_q] = np.clip(q0[self.hand_q], q_lo[self.hand_q], q_hi[self.hand_q])
         for i, m, mult, off in self.mimic:
             q0[i] = mult * q0[m] + off
@@ -517,8 +545,12 @@ class HandModel:
             body = self.tip_frames[f].body()
             geoms = list(plant.GetCollisionGeometriesForBody(body))
             if not geoms:
-                geoms = [g for b in plant.GetBodiesWeldedTo(body) if b.index() != plant.world_body().index()
-                         for g in plant.GetCollisionGeometriesForBody(b)]
+                geoms = [
+                    g
+                    for b in plant.GetBodiesWeldedTo(body)
+                    if b.index() != plant.world_body().index()
+                    for g in plant.GetCollisionGeometriesForBody(b)
+                ]
             self.tip_geometry[f] = [g for g in geoms if inspector.GetProximityProperties(g) is not None]
         if geometry is not None:
             manager = scene_graph.collision_filter_manager(self.sg_context)
@@ -535,9 +567,14 @@ class HandModel:
     def tip_positions_O(self, q: Array, fingers: Sequence[str]) -> Array:
         """(n, 3) tip-frame origins in the object frame O for the full position vector q [m]."""
         self.set_q(q)
-        return np.array([self.plant.CalcRelativeTransform(self.plant_context, self.object_frame,
-                                                          self.tip_frames[f]).translation()
-                         for f in fingers])
+        return np.array(
+            [
+                self.plant.CalcRelativeTransform(
+                    self.plant_context, self.object_frame, self.tip_frames[f]
+                ).translation()
+                for f in fingers
+            ]
+        )
 
     @property
     def base_frame(self) -> Any:
@@ -552,8 +589,11 @@ class HandModel:
     def tip_positions_B(self, q: Array, finger: str) -> Array:
         """(3,) tip-frame origin of ``finger`` in the hand base frame B for q [m]."""
         self.set_q(q)
-        return self.plant.CalcRelativeTransform(self.plant_context, self.base_frame,
-                                                self.tip_frames[finger]).translation().copy()
+        return (
+            self.plant.CalcRelativeTransform(self.plant_context, self.base_frame, self.tip_frames[finger])
+            .translation()
+            .copy()
+        )
 
     def pose_in_world(self, q: Array, frame: Any) -> Array:
         """(4, 4) pose of a frame of the plant in W for the full position vector q."""
@@ -573,14 +613,17 @@ class HandModel:
         """Joint name -> position of the hand's movable joints."""
         return {n: float(q[self.joint_index[n]]) for n in self.joint_names}
 
-    def q_full(self, q_named: Mapping[str, float], X_WB: ArrayLike | None = None,
-               X_WO: ArrayLike | None = None) -> Array:
+    def q_full(
+        self, q_named: Mapping[str, float], X_WB: ArrayLike | None = None, X_WO: ArrayLike | None = None
+    ) -> Array:
         """Assemble the full position vector from joint values, a palm pose (floating) and an object pose."""
         q = self.q_nominal.copy()
         for name, v in q_named.items():
             if name not in self.joint_index:
-                raise HandError(f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
-                                f"{', '.join(self.joint_names)}")
+                raise HandError(
+                    f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
+                    f"{', '.join(self.joint_names)}"
+                )
             q[self.joint_index[name]] = v
         if X_WB is not None and self.base_q.size:
             X = np.asarray(X_WB, dtype=float)
@@ -626,33 +669,50 @@ class HandModel:
             prog.AddLinearEqualityConstraint(np.array([[1.0, -mult]]), np.array([off]), q[[i, m]])
         tips = {}
         for f in fingers:
-            c = PositionConstraint(plant, self.object_frame, np.zeros(3), np.zeros(3), self.tip_frames[f],
-                                   np.zeros(3), self.plant_context)
+            c = PositionConstraint(
+                plant,
+                self.object_frame,
+                np.zeros(3),
+                np.zeros(3),
+                self.tip_frames[f],
+                np.zeros(3),
+                self.plant_context,
+            )
             prog.AddConstraint(c, q)
             tips[f] = c
         pads = {}
         for f in fingers:
             if with_pads and f in self.pad_axes:
-                c = PositionConstraint(plant, self.object_frame, np.zeros(3), np.zeros(3), self.tip_frames[f],
-                                       PAD_AXIS_LENGTH_M * self.pad_axes[f], self.plant_context)
+                c = PositionConstraint(
+                    plant,
+                    self.object_frame,
+                    np.zeros(3),
+                    np.zeros(3),
+                    self.tip_frames[f],
+                    PAD_AXIS_LENGTH_M * self.pad_axes[f],
+                    self.plant_context,
+                )
                 prog.AddConstraint(c, q)
                 pads[f] = c
         zero_Q = np.zeros((4, 4))
         grav = []
         for _ in range(2):
-            g = QuadraticConstraint(zero_Q, np.zeros(4), 0.0, 0.0,
-                                    QuadraticConstraint.HessianType.kIndefinite)
+            g = QuadraticConstraint(
+                zero_Q, np.zeros(4), 0.0, 0.0, QuadraticConstraint.HessianType.kIndefinite
+            )
             prog.AddConstraint(g, q[self.object_q[:4]])
             grav.append(g)
-        gz = QuadraticConstraint(zero_Q, np.zeros(4), -np.inf, GRAVITY_Z_MAX,
-                                 QuadraticConstraint.HessianType.kIndefinite)
+        gz = QuadraticConstraint(
+            zero_Q, np.zeros(4), -np.inf, GRAVITY_Z_MAX, QuadraticConstraint.HessianType.kIndefinite
+        )
         prog.AddConstraint(gz, q[self.object_q[:4]])
         grav.append(gz)
         W = POSTURE_WEIGHT * np.eye(self.hand_q.size)
         prog.AddQuadraticErrorCost(W, self.q_nominal[self.hand_q], q[self.hand_q])
         if with_collision:
-            mdc = MinimumDistanceLowerBoundConstraint(plant, MIN_DISTANCE_M, self.plant_context, None,
-                                                      INFLUENCE_DISTANCE_OFFSET_M)
+            mdc = MinimumDistanceLowerBoundConstraint(
+                plant, MIN_DISTANCE_M, self.plant_context, None, INFLUENCE_DISTANCE_OFFSET_M
+            )
             prog.AddConstraint(mdc, q)
         return _Program(prog, fingers, tips, pads, box, (grav[0], grav[1], grav[2]), with_collision)
 
@@ -700,8 +760,9 @@ def _obj_copy(stl: Path) -> Path:
 def _unit_quaternion_constraint() -> Any:
     QuadraticConstraint = _drake("solvers").QuadraticConstraint
 
-    return QuadraticConstraint(2.0 * np.eye(4), np.zeros(4), 1.0, 1.0,
-                               QuadraticConstraint.HessianType.kPositiveSemidefinite)
+    return QuadraticConstraint(
+        2.0 * np.eye(4), np.zeros(4), 1.0, 1.0, QuadraticConstraint.HessianType.kPositiveSemidefinite
+    )
 
 
 def _make_solver() -> tuple[str, Any, Any]:
@@ -731,10 +792,16 @@ _MODEL_CACHE_LOCK = threading.Lock()
 
 def _hand_key(hand: Hand) -> tuple[Any, ...]:
     """Everything of a Hand that the model or a solve depends on (Hand itself compares by identity)."""
-    return (hand.name, str(hand.urdf), bool(hand.floating), float(hand.tip_radius), tuple(hand.fingers),
-            tuple(sorted(hand.tip_frames.items())),
-            tuple(sorted((j, hand.nominal_position(j)) for j in hand.joint_names)),
-            tuple(np.asarray(hand.X_WB, dtype=float).ravel().round(12)))
+    return (
+        hand.name,
+        str(hand.urdf),
+        bool(hand.floating),
+        float(hand.tip_radius),
+        tuple(hand.fingers),
+        tuple(sorted(hand.tip_frames.items())),
+        tuple(sorted((j, hand.nominal_position(j)) for j in hand.joint_names)),
+        tuple(np.asarray(hand.X_WB, dtype=float).ravel().round(12)),
+    )
 
 
 def get_hand_model(hand: Hand, object_geometry: Any = None) -> HandModel:
@@ -773,8 +840,9 @@ def model_cache_info() -> dict[str, int]:
 # ---------------------------------------------------------------------------------------------------------
 
 
-def _check_inputs(model: HandModel, p_OC: ArrayLike, n_O: ArrayLike, g_O: ArrayLike,
-                  fingers: Sequence[str] | None) -> tuple[Array, Array, Array, tuple[str, ...]]:
+def _check_inputs(
+    model: HandModel, p_OC: ArrayLike, n_O: ArrayLike, g_O: ArrayLike, fingers: Sequence[str] | None
+) -> tuple[Array, Array, Array, tuple[str, ...]]:
     hand = model.hand
     p = np.asarray(p_OC, dtype=float)
     n = np.asarray(n_O, dtype=float)
@@ -797,8 +865,10 @@ def _check_inputs(model: HandModel, p_OC: ArrayLike, n_O: ArrayLike, g_O: ArrayL
     if len(set(fingers_t)) != len(fingers_t):
         raise GraspError(f"fingers must be distinct, got {fingers_t}")
     if len(fingers_t) != p.shape[0]:
-        raise GraspError(f"{p.shape[0]} contacts but {len(fingers_t)} fingers {fingers_t} "
-                         f"(hand {hand.name} has {len(hand.fingers)}: {', '.join(hand.fingers)})")
+        raise GraspError(
+            f"{p.shape[0]} contacts but {len(fingers_t)} fingers {fingers_t} "
+            f"(hand {hand.name} has {len(hand.fingers)}: {', '.join(hand.fingers)})"
+        )
     return p, n / norms[:, None], g / np.linalg.norm(g), fingers_t
 
 
@@ -846,9 +916,12 @@ class _Check:
 
     @property
     def ok(self) -> bool:
-        return (float(self.tip_errors.max(initial=0.0)) <= TIP_TOLERANCE_M
-                and self.attitude <= ATTITUDE_TOLERANCE_RAD and self.pad_angle <= PAD_ANGLE_TOLERANCE_RAD
-                and self.joint_violation <= JOINT_LIMIT_TOLERANCE)
+        return (
+            float(self.tip_errors.max(initial=0.0)) <= TIP_TOLERANCE_M
+            and self.attitude <= ATTITUDE_TOLERANCE_RAD
+            and self.pad_angle <= PAD_ANGLE_TOLERANCE_RAD
+            and self.joint_violation <= JOINT_LIMIT_TOLERANCE
+        )
 
 
 def _check(model: HandModel, q: Array, task: _Task, fingers: tuple[str, ...] | None = None) -> _Check:
@@ -871,8 +944,9 @@ def _check(model: HandModel, q: Array, task: _Task, fingers: tuple[str, ...] | N
     return _Check(np.array(errs), _angle_to_down(R_WO @ task.g), pad, viol)
 
 
-def _solve_program(model: HandModel, prg: _Program, task: _Task, lower: Array, upper: Array,
-                   x0: Array) -> tuple[bool, Array]:
+def _solve_program(
+    model: HandModel, prg: _Program, task: _Task, lower: Array, upper: Array, x0: Array
+) -> tuple[bool, Array]:
     """Update the cached program's bounds for ``task``, solve from x0; (solver success, q)."""
     MathematicalProgramResult = _drake("solvers").MathematicalProgramResult
 
@@ -885,8 +959,9 @@ def _solve_program(model: HandModel, prg: _Program, task: _Task, lower: Array, u
     for k in range(3):
         # A fixed object pose carries the attitude (checked by the caller): the gravity rows are then made
         # trivially true (0 = 0, and −|ζ|² = −1 ≤ GRAVITY_Z_MAX), as their bounds cannot be changed.
-        prg.gravity[k].UpdateCoefficients(_DISABLED_GRAVITY_FORMS[k] if object_fixed else task.Qg[k],
-                                          np.zeros(4))
+        prg.gravity[k].UpdateCoefficients(
+            _DISABLED_GRAVITY_FORMS[k] if object_fixed else task.Qg[k], np.zeros(4)
+        )
     prg.box.set_bounds(lower, upper)
     result = MathematicalProgramResult()
     model._solver.Solve(prg.prog, x0, model._options, result)
@@ -946,8 +1021,10 @@ def solve_ik(
             raise GraspError(f"X_WO_fixed must be a 4x4 pose, got shape {fixed_X_WO.shape}")
         tilt = _angle_to_down(fixed_X_WO[:3, :3] @ g)
         if tilt > ATTITUDE_TOLERANCE_RAD:
-            raise GraspError(f"X_WO_fixed puts g_O at {tilt:.3g} rad from -z_W (accepted: <= "
-                             f"{ATTITUDE_TOLERANCE_RAD:g} rad)")
+            raise GraspError(
+                f"X_WO_fixed puts g_O at {tilt:.3g} rad from -z_W (accepted: <= "
+                f"{ATTITUDE_TOLERANCE_RAD:g} rad)"
+            )
     elif hand.floating:
         fixed_X_WO = np.eye(4)
         fixed_X_WO[:3, :3] = R0
@@ -965,8 +1042,20 @@ def solve_ik(
             lower[model.object_q] = upper[model.object_q] = model.q_full({}, X_WO=fixed_X_WO)[model.object_q]
         elif p_WO is not None:  # fixed-base hand: the object's position is given, its yaw stays free
             lower[model.object_q[4:]] = upper[model.object_q[4:]] = np.asarray(p_WO, dtype=float).reshape(3)
-        task = _Task(fingers_t, targets, n, g, _gravity_forms(g), R0, lower, upper, X_WO0,
-                     fixed_X_WO is not None, np.random.default_rng(seed), int(restarts))
+        task = _Task(
+            fingers_t,
+            targets,
+            n,
+            g,
+            _gravity_forms(g),
+            R0,
+            lower,
+            upper,
+            X_WO0,
+            fixed_X_WO is not None,
+            np.random.default_rng(seed),
+            int(restarts),
+        )
         x0 = _place(model, x0, X_WO0, task)
 
         solver_ok, q, used, how = _solve_with_restarts(model, task, x0)
@@ -983,29 +1072,43 @@ def solve_ik(
         success = solver_ok and check.ok
         if not success:
             reason = _failure_reason(check, used, how)
-        X_WB = (model.pose_in_world(q, model.base_frame) if hand.floating
-                else np.asarray(hand.X_WB, dtype=float))
+        X_WB = (
+            model.pose_in_world(q, model.base_frame) if hand.floating else np.asarray(hand.X_WB, dtype=float)
+        )
         X_WO = model.pose_in_world(q, model.object_frame)
         q_named = model.q_dict(q)
     return IKResult(
-        success=bool(success), solver=model.solver_name, time_s=time.perf_counter() - t_start,
-        max_tip_error_m=float(check.tip_errors.max()), attitude_error_rad=float(check.attitude), q=q_named,
-        X_WB=_readonly(X_WB), X_WO=_readonly(X_WO), restarts_used=int(used),
-        collision_checked=collision_checked, reason=reason, tip_errors_m=_readonly(check.tip_errors),
-        fingers=fingers_t, pad_angle_error_rad=float(check.pad_angle))
+        success=bool(success),
+        solver=model.solver_name,
+        time_s=time.perf_counter() - t_start,
+        max_tip_error_m=float(check.tip_errors.max()),
+        attitude_error_rad=float(check.attitude),
+        q=q_named,
+        X_WB=_readonly(X_WB),
+        X_WO=_readonly(X_WO),
+        restarts_used=int(used),
+        collision_checked=collision_checked,
+        reason=reason,
+        tip_errors_m=_readonly(check.tip_errors),
+        fingers=fingers_t,
+        pad_angle_error_rad=float(check.pad_angle),
+    )
 
 
 def _failure_reason(check: _Check, used: int, how: str) -> str:
     e = float(check.tip_errors.max())
     pad = f", pad angle error {check.pad_angle:.2e} rad" if check.pad_angle > 0 else ""
-    return (f"inverse kinematics found no verified configuration after {used} restart(s) ({how}); the "
-            f"closest had tip error {e * 1e3:.2f} mm (tolerance {TIP_TOLERANCE_M * 1e3:g} mm), attitude "
-            f"error {check.attitude:.2e} rad (tolerance {ATTITUDE_TOLERANCE_RAD:g}){pad}: the contacts are "
-            f"likely out of the hand's reach")
+    return (
+        f"inverse kinematics found no verified configuration after {used} restart(s) ({how}); the "
+        f"closest had tip error {e * 1e3:.2f} mm (tolerance {TIP_TOLERANCE_M * 1e3:g} mm), attitude "
+        f"error {check.attitude:.2e} rad (tolerance {ATTITUDE_TOLERANCE_RAD:g}){pad}: the contacts are "
+        f"likely out of the hand's reach"
+    )
 
 
-def _fit_object_pose(model: HandModel, fingers: tuple[str, ...], targets: Array, R0: Array,
-                     x0: Array) -> Array:
+def _fit_object_pose(
+    model: HandModel, fingers: tuple[str, ...], targets: Array, R0: Array, x0: Array
+) -> Array:
     """Guess X_WO for a fixed-base hand: gravity down, yaw and position fitting the nominal tips."""
     t_W = np.array([model.tip_positions_W(x0, f) for f in fingers])  # (n, 3)
     c_W0 = targets @ R0.T  # (n, 3) tip targets rotated so gravity is down, yaw 0
@@ -1037,8 +1140,9 @@ def _place(model: HandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
     return x
 
 
-def _perturb(model: HandModel, x: Array, rng: np.random.Generator, joints: Array, wide: bool = False
-             ) -> Array:
+def _perturb(
+    model: HandModel, x: Array, rng: np.random.Generator, joints: Array, wide: bool = False
+) -> Array:
     """Return x with ``joints`` at random in-limit values: near the nominal posture, or anywhere (wide)."""
     y = x.copy()
     lo, hi = model.q_lower[joints], model.q_upper[joints]
@@ -1084,16 +1188,19 @@ def _solve_joint(model: HandModel, task: _Task, x0: Array) -> tuple[bool, Array,
                 x = _place(model, x, task.X_WO0, task)
                 Quaternion = _drake("common.eigen_geometry").Quaternion
                 zeta = x[model.base_q[:4]]
-                R = _random_rotation_small(rng, RESTART_PALM_ANGLE_RAD) @ Quaternion(
-                    zeta / np.linalg.norm(zeta)).rotation()
+                R = (
+                    _random_rotation_small(rng, RESTART_PALM_ANGLE_RAD)
+                    @ Quaternion(zeta / np.linalg.norm(zeta)).rotation()
+                )
                 x[model.base_q[:4]] = _rot_to_quat(R)
                 x[model.base_q[4:]] += rng.uniform(-RESTART_PALM_SHIFT_M, RESTART_PALM_SHIFT_M, 3)
         _, q = _solve_program(model, prg, task, task.lower, task.upper, x)
         check = _check(model, q, task)
         if not check.ok and model.pad_axes and check.pad_angle > PAD_ANGLE_TOLERANCE_RAD:
             # flat pads: positions alone nearly fix their direction; finish with the pad constraints
-            _, q = _solve_program(model, model.program(task.fingers, False, True), task, task.lower,
-                                  task.upper, q)
+            _, q = _solve_program(
+                model, model.program(task.fingers, False, True), task, task.lower, task.upper, q
+            )
             check = _check(model, q, task)
         if check.ok:  # verified by FK, whatever the solver's exit status
             return True, q, k
@@ -1137,8 +1244,10 @@ def _solve_per_finger(model: HandModel, task: _Task, x0: Array) -> tuple[bool, A
 
 
 def _collision_solve(model: HandModel, task: _Task, q0: Array) -> Array | None:
-    """q0 if it is already clear of the object, else a re-solve with the hand–object minimum distance
-    warm-started at q0; None on failure."""
+    """Return q0 if it already clears the object, else re-solve with the hand–object minimum distance.
+
+    The re-solve is warm-started at q0; None when it fails.
+    """
     drake_geometry = _drake("geometry")
     CollisionFilterDeclaration = drake_geometry.CollisionFilterDeclaration
     GeometrySet = drake_geometry.GeometrySet
@@ -1147,8 +1256,11 @@ def _collision_solve(model: HandModel, task: _Task, q0: Array) -> Array | None:
     touching = [g for f in task.fingers for g in model.tip_geometry[f]]
     fid = None
     if touching:  # the contact tips must touch the object: not part of the distance constraint
-        fid = manager.ApplyTransient(CollisionFilterDeclaration().ExcludeBetween(
-            GeometrySet(touching), GeometrySet(model.object_geometry_ids)))
+        fid = manager.ApplyTransient(
+            CollisionFilterDeclaration().ExcludeBetween(
+                GeometrySet(touching), GeometrySet(model.object_geometry_ids)
+            )
+        )
     try:
         # Most first solutions already clear the object: then the constrained re-solve is not needed.
         if model.min_hand_object_distance(q0) >= MIN_DISTANCE_M - PENETRATION_TOLERANCE_M:

@@ -176,7 +176,9 @@ def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job
         raise JobError(f"{source}: object must be a mapping like {JOB_KEYS['object']}, got {obj!r}")
     contacts_in = d["contacts"]
     if not isinstance(contacts_in, Mapping) or not contacts_in:
-        raise JobError(f"{source}: contacts must be a non-empty mapping finger -> [x, y, z], got {contacts_in!r}")
+        raise JobError(
+            f"{source}: contacts must be a non-empty mapping finger -> [x, y, z], got {contacts_in!r}"
+        )
     contacts: dict[str, tuple[float, float, float]] = {}
     for finger, p in contacts_in.items():
         if not isinstance(finger, str):
@@ -202,7 +204,10 @@ def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job
         else _vector("object_position", d["object_position"]),  # type: ignore[arg-type]
         object_yaw=None if d.get("object_yaw") is None else _number("object_yaw", d["object_yaw"]),
         contact_tolerance=_number(
-            "contact_tolerance", d.get("contact_tolerance", DEFAULT_CONTACT_TOLERANCE), minimum=0.0, strict=True
+            "contact_tolerance",
+            d.get("contact_tolerance", DEFAULT_CONTACT_TOLERANCE),
+            minimum=0.0,
+            strict=True,
         ),
         effort_limits={
             str(j): _number(f"effort_limits.{j}", v, minimum=0.0, strict=True) for j, v in effort.items()

@@ -46,9 +46,9 @@ def _as_object(obj: Shape | Mapping[str, Any], base_dir: Any = None) -> Shape:
     raise JobError(f"object must be a Shape or a mapping like {{shape: box, size: [...]}}, got {obj!r}")
 
 
-def _ordered_contacts(hand: Hand, contacts: Mapping[str, Sequence[float]] | Sequence[Any]) -> tuple[
-    tuple[str, ...], np.ndarray
-]:
+def _ordered_contacts(
+    hand: Hand, contacts: Mapping[str, Sequence[float]] | Sequence[Any]
+) -> tuple[tuple[str, ...], np.ndarray]:
     """Finger names (in the hand's order) and their contact points (n, 3) [m]."""
     if isinstance(contacts, Mapping):
         pairs = list(contacts.items())
@@ -76,7 +76,9 @@ def _ordered_contacts(hand: Hand, contacts: Mapping[str, Sequence[float]] | Sequ
     bad = ~np.isfinite(p)
     if bad.any():
         i = int(np.argwhere(bad)[0][0])
-        raise JobError(f"contact of finger {fingers[i]!r} is {p[i].tolist()}; coordinates must be finite numbers")
+        raise JobError(
+            f"contact of finger {fingers[i]!r} is {p[i].tolist()}; coordinates must be finite numbers"
+        )
     return fingers, p
 
 
@@ -126,11 +128,15 @@ def plan(
     options = options or PlanOptions()
     hand = _as_hand(hand)
     shape = _as_object(obj, base_dir)
-    if mu is not None and (not isinstance(mu, int | float) or isinstance(mu, bool) or not np.isfinite(mu) or mu < 0):
+    if mu is not None and (
+        not isinstance(mu, int | float) or isinstance(mu, bool) or not np.isfinite(mu) or mu < 0
+    ):
         raise GraspError(f"friction coefficient mu must be a finite number ≥ 0, got {mu!r}")
     unknown = sorted(set(options.effort_limits) - set(hand.joint_names))
     if unknown:
-        raise HandError(f"effort_limits name unknown joint(s) {unknown}; joints are: {', '.join(hand.joint_names)}")
+        raise HandError(
+            f"effort_limits name unknown joint(s) {unknown}; joints are: {', '.join(hand.joint_names)}"
+        )
     fingers, p_raw = _ordered_contacts(hand, contacts)
     p_OC, n_O = shape.check_contacts(p_raw, tol=options.contact_tolerance, names=list(fingers))
     com_O = np.asarray(shape.com_O, dtype=float)
@@ -167,11 +173,19 @@ def plan(
             timing["attitude"] = time.perf_counter() - t0
             why = getattr(friction, "reason", "") or "no attitude admits forces inside the friction cones"
             return PlanResult(
-                status=FRICTION_INFEASIBLE, reason=why, gravity_dir_O=attitude.gravity_dir, timing_s=timing, **base
+                status=FRICTION_INFEASIBLE,
+                reason=why,
+                gravity_dir_O=attitude.gravity_dir,
+                timing_s=timing,
+                **base,
             )
         f_O = np.asarray(friction.forces)
     g_O = np.asarray(attitude.gravity_dir)
-    base.update(gravity_dir_O=g_O, cost=float(attitude.cost), friction=None if friction is None else friction.to_dict())
+    base.update(
+        gravity_dir_O=g_O,
+        cost=float(attitude.cost),
+        friction=None if friction is None else friction.to_dict(),
+    )
     timing["attitude"] = time.perf_counter() - t0
 
     # Inverse kinematics (Drake).
@@ -212,7 +226,9 @@ def plan(
     base.update(ik=report, X_WO=X_WO, base_X_W=np.asarray(ik.X_WB), q=dict(ik.q))
     if not ik.success:
         timing["total"] = time.perf_counter() - t0
-        return PlanResult(status=IK_FAILED, reason=ik.reason or "inverse kinematics failed", timing_s=timing, **base)
+        return PlanResult(
+            status=IK_FAILED, reason=ik.reason or "inverse kinematics failed", timing_s=timing, **base
+        )
 
     # Forces into W, torques (Pinocchio).
     from handplan.torques import contact_points_in_tips, hold_torques
@@ -261,4 +277,3 @@ def plan_job(job: Job) -> PlanResult:
     return plan(
         resolve_job_hand(job), job.object, job.contacts, job.mu, options=job.options, base_dir=job.base_dir
     )
-

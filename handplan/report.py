@@ -106,7 +106,8 @@ def contact_table(result: PlanResult) -> list[dict[str, float | str]]:
     """Per contact: the force in O and its normal / tangential parts [N] and the friction it needs.
 
     ``f_n`` = f·(−n) is the push into the object (n the outward normal), ``f_t`` = |f − (f·n) n|,
-    ``needed_mu`` = f_t / f_n (0 for an unloaded contact, inf when f_n ≤ 0 with a tangential force) and ``friction_use`` = needed_mu / μ (NaN without μ).
+    ``needed_mu`` = f_t / f_n (0 for an unloaded contact, inf when f_n ≤ 0 with a tangential force) and
+    ``friction_use`` = needed_mu / μ (NaN without μ).
     f_O = R_WOᵀ f_W with R_WO = X_WO[:3, :3].
     """
     if not len(result.forces_W) or not len(result.X_WO):

@@ -126,8 +126,15 @@ class PlanResult:
             raise ValueError(f"status must be one of {', '.join(STATUSES)}, got {self.status!r}")
         # Store plain lists/floats so the result is immutable in practice and JSON-ready.
         for name in (
-            "contacts_O", "normals_O", "com_O", "gravity_dir_O", "theorem_gravity_dir_O",
-            "X_WO", "base_X_W", "forces_W", "wrist_wrench_W",
+            "contacts_O",
+            "normals_O",
+            "com_O",
+            "gravity_dir_O",
+            "theorem_gravity_dir_O",
+            "X_WO",
+            "base_X_W",
+            "forces_W",
+            "wrist_wrench_W",
         ):
             value = getattr(self, name)
             if isinstance(value, np.ndarray):
@@ -141,7 +148,7 @@ class PlanResult:
 
     @property
     def torque_usage(self) -> dict[str, float]:
-        """joint → |τ| / limit [-] (1 means at the limit)."""
+        """Joint → |τ| / limit [-] (1 means at the limit)."""
         return {
             j: abs(t) / self.effort_limits[j] if self.effort_limits.get(j) else math.inf
             for j, t in self.torques.items()

@@ -67,7 +67,7 @@ def _readonly(a: ArrayLike) -> Array:
 
 
 def _cross2(a: Array, b: Array) -> Array:
-    """z component of the cross product of 2D vectors (broadcasting over leading axes)."""
+    """Z component of the cross product of 2D vectors (broadcasting over leading axes)."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
@@ -251,7 +251,9 @@ def _unit_gravity_dir(grasp: Grasp, gravity_dir: ArrayLike) -> Array:
     try:
         g = np.array(gravity_dir, dtype=float)
     except (TypeError, ValueError):
-        raise GraspError(f"gravity_dir must be a vector of {grasp.dim} numbers, got {gravity_dir!r}") from None
+        raise GraspError(
+            f"gravity_dir must be a vector of {grasp.dim} numbers, got {gravity_dir!r}"
+        ) from None
     if g.shape != (grasp.dim,):
         raise GraspError(f"gravity_dir must have shape ({grasp.dim},) to match the contacts, got {g.shape}")
     if not np.isfinite(g).all():
@@ -576,7 +578,9 @@ def _batch_three_contacts(p: Array) -> tuple[Array, NDArray[np.bool_], NDArray[n
     return g, ok, degenerate
 
 
-def _three_contact_chunks(p: Array, g: Array, ok: NDArray[np.bool_], degenerate: NDArray[np.bool_], w: Array) -> None:
+def _three_contact_chunks(
+    p: Array, g: Array, ok: NDArray[np.bool_], degenerate: NDArray[np.bool_], w: Array
+) -> None:
     B = p.shape[0]
     for start in range(0, B, BATCH_CHUNK):
         stop = min(start + BATCH_CHUNK, B)

@@ -104,8 +104,9 @@ class PinocchioModel:
         try:
             self.model = pin.buildModelFromXML(hand.resolved_urdf_xml(), pin.JointModelFreeFlyer())
         except (RuntimeError, ValueError) as exc:  # pragma: no cover - a registered hand parses
-            raise HandError(f"Pinocchio cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}") \
-                from exc
+            raise HandError(
+                f"Pinocchio cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}"
+            ) from exc
         self.data = self.model.createData()
         m = self.model
         self.idx_q: dict[str, int] = {}
@@ -117,8 +118,10 @@ class PinocchioModel:
             if name == ROOT_JOINT_NAME:
                 continue
             if m.nvs[jid] != 1:
-                raise HandError(f"hand {hand.name!r}: joint {name!r} has {m.nvs[jid]} DoFs; only 1-DoF "
-                                "joints are supported after the root")
+                raise HandError(
+                    f"hand {hand.name!r}: joint {name!r} has {m.nvs[jid]} DoFs; only 1-DoF "
+                    "joints are supported after the root"
+                )
             names.append(name)
             self.idx_q[name] = int(m.idx_qs[jid])
             self.idx_v[name] = int(m.idx_vs[jid])
@@ -145,8 +148,10 @@ class PinocchioModel:
             qv[self.idx_q[name]] = self.hand.nominal_position(name)
         for name, value in q.items():
             if name not in self.idx_q:
-                raise HandError(f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
-                                f"{', '.join(self.joint_names)}")
+                raise HandError(
+                    f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
+                    f"{', '.join(self.joint_names)}"
+                )
             qv[self.idx_q[name]] = float(value)
         return qv
 
@@ -228,8 +233,9 @@ def hold_torques(
         raise GraspError(f"{f.shape[0]} forces but {len(fingers_t)} fingers {fingers_t}")
     for name in fingers_t:
         if name not in hand.fingers:
-            raise GraspError(f"unknown finger {name!r}; fingers of {hand.name} are: "
-                             f"{', '.join(hand.fingers)}")
+            raise GraspError(
+                f"unknown finger {name!r}; fingers of {hand.name} are: {', '.join(hand.fingers)}"
+            )
 
     pm = get_pinocchio_model(hand)
     with pm._lock:
@@ -262,13 +268,26 @@ def hold_torques(
         wrench = _readonly(np.concatenate([R_WB @ tau[:3], R_WB @ tau[3:6]]))
         wrench_g = _readonly(np.concatenate([R_WB @ g[:3], R_WB @ g[3:6]]))
     return TorqueResult(
-        joints=names, torque=torque, g_q=g_q, limit=limit, margin=margin, usage=usage,
-        within_limits=all(abs(torque[j]) <= limit[j] for j in names), worst_joint=worst,
-        wrist_wrench_W=wrench, wrist_gravity_W=wrench_g)
+        joints=names,
+        torque=torque,
+        g_q=g_q,
+        limit=limit,
+        margin=margin,
+        usage=usage,
+        within_limits=all(abs(torque[j]) <= limit[j] for j in names),
+        worst_joint=worst,
+        wrist_wrench_W=wrench,
+        wrist_gravity_W=wrench_g,
+    )
 
 
-def contact_points_in_tips(hand: Hand, q: Mapping[str, float], X_WB: ArrayLike, n_W: ArrayLike,
-                           fingers: tuple[str, ...] | list[str] | None = None) -> Array:
+def contact_points_in_tips(
+    hand: Hand,
+    q: Mapping[str, float],
+    X_WB: ArrayLike,
+    n_W: ArrayLike,
+    fingers: tuple[str, ...] | list[str] | None = None,
+) -> Array:
     """(n, 3) contact points p_TC [m] on the tip spheres: −r·n_i from each tip centre, in the tip frame.
 
     Args:

@@ -50,7 +50,15 @@ def test_plan_writes_result_and_exits_zero(tmp_path):
         ("hand: [unclosed\n", "not valid YAML"),
         (JOB.replace("thumb:", "pinky:"), "pinky"),
     ],
-    ids=["unknown-hand", "finger-twice", "nan", "off-surface", "wrong-type", "malformed-yaml", "unknown-finger"],
+    ids=[
+        "unknown-hand",
+        "finger-twice",
+        "nan",
+        "off-surface",
+        "wrong-type",
+        "malformed-yaml",
+        "unknown-finger",
+    ],
 )
 def test_bad_input_exits_2_with_a_message_and_no_traceback(tmp_path, text, needle):
     job = tmp_path / "job.yaml"
@@ -80,7 +88,14 @@ def test_missing_job_file_and_usage_errors(tmp_path):
 
 
 def test_attitude_json_matches_the_theorem():
-    p = run("attitude", "--contacts", "0.03,0,0.01; -0.03,0.015,0.01; -0.03,-0.015,0.01", "--mass", "0.2", "--json")
+    p = run(
+        "attitude",
+        "--contacts",
+        "0.03,0,0.01; -0.03,0.015,0.01; -0.03,-0.015,0.01",
+        "--mass",
+        "0.2",
+        "--json",
+    )
     assert p.returncode == EXIT_OK, p.stderr
     d = json.loads(p.stdout)
     c = np.array([[0.03, 0, 0.01], [-0.03, 0.015, 0.01], [-0.03, -0.015, 0.01]]).mean(axis=0)
@@ -99,7 +114,15 @@ def test_attitude_rejects_bad_contacts_clearly():
 
 def test_attitude_with_friction_reports_feasibility():
     p = run(
-        "attitude", "--contacts", "0.03,0,0; -0.03,0,0", "--normals", "1,0,0; -1,0,0", "--mu", "0.5", "--mass", "0.1"
+        "attitude",
+        "--contacts",
+        "0.03,0,0; -0.03,0,0",
+        "--normals",
+        "1,0,0; -1,0,0",
+        "--mu",
+        "0.5",
+        "--mass",
+        "0.1",
     )
     assert p.returncode == EXIT_OK, p.stderr
     assert "feasible" in p.stdout

@@ -54,8 +54,9 @@ def drake_plant(hand: Hand, scene_graph: bool = False, box=None):
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(hand.root_link, model), X_WB)
     if box is not None:
         size, X_WO = box
-        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(X_WO), Box(*size), "object",
-                                        CoulombFriction(1.0, 1.0))
+        plant.RegisterCollisionGeometry(
+            plant.world_body(), RigidTransform(X_WO), Box(*size), "object", CoulombFriction(1.0, 1.0)
+        )
     plant.Finalize()
     if scene_graph:
         diagram = builder.Build()
@@ -65,8 +66,11 @@ def drake_plant(hand: Hand, scene_graph: bool = False, box=None):
 
 
 def drake_movable_joints(plant, model) -> list[str]:
-    return [plant.get_joint(j).name() for j in plant.GetJointIndices(model)
-            if plant.get_joint(j).num_positions() > 0]
+    return [
+        plant.get_joint(j).name()
+        for j in plant.GetJointIndices(model)
+        if plant.get_joint(j).num_positions() > 0
+    ]
 
 
 def set_drake_q(plant, model, ctx, q: dict[str, float]) -> None:
@@ -102,8 +106,10 @@ def test_registry_has_the_required_hands_and_names_match_files():
 
 
 def test_hands_module_does_not_import_drake_or_pinocchio():
-    code = ("import sys, handplan.hands as h; h.load_hand('trifinger'); "
-            "bad = [m for m in ('pydrake', 'pinocchio') if m in sys.modules]; assert not bad, bad")
+    code = (
+        "import sys, handplan.hands as h; h.load_hand('trifinger'); "
+        "bad = [m for m in ('pydrake', 'pinocchio') if m in sys.modules]; assert not bad, bad"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)
 
 
@@ -171,10 +177,14 @@ def test_finger_joints_are_the_joints_that_move_the_tip(name):
     set_drake_q(plant, model, ctx, random_q(hand, np.random.default_rng(3)))
     for f in hand.fingers:
         frame = plant.GetFrameByName(hand.tip_frame(f), model)
-        J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kQDot, frame, [0, 0, 0],
-                                              plant.world_frame(), plant.world_frame())  # (6, nq)
-        moving = {n for n in hand.joint_names
-                  if np.linalg.norm(J[:, plant.GetJointByName(n, model).position_start()]) > 1e-12}
+        J = plant.CalcJacobianSpatialVelocity(
+            ctx, JacobianWrtVariable.kQDot, frame, [0, 0, 0], plant.world_frame(), plant.world_frame()
+        )  # (6, nq)
+        moving = {
+            n
+            for n in hand.joint_names
+            if np.linalg.norm(J[:, plant.GetJointByName(n, model).position_start()]) > 1e-12
+        }
         assert moving == set(hand.finger_joints[f]), f
 
 
@@ -182,8 +192,14 @@ def test_shared_joints():
     assert load_hand("trifinger").shared_joints() == ()
     assert load_hand("allegro_right").shared_joints() == ()
     ur = load_hand("ur5_allegro")
-    assert set(ur.shared_joints()) == {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-                                      "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"}
+    assert set(ur.shared_joints()) == {
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    }
     assert ur.shared_joints(["thumb"]) == ()
 
 
@@ -222,8 +238,10 @@ def test_composed_urdfs_have_no_absolute_paths_and_are_up_to_date():
 def test_trifinger_layout_matches_the_platform():
     hand = load_hand("trifinger")
     plant, model, _, _, ctx = drake_plant(hand)
-    bases = [plant.GetFrameByName(f"{f}_finger_upper_link", model).CalcPoseInWorld(ctx).translation()
-             for f in hand.fingers]
+    bases = [
+        plant.GetFrameByName(f"{f}_finger_upper_link", model).CalcPoseInWorld(ctx).translation()
+        for f in hand.fingers
+    ]
     for p in bases:  # upper joints 0.283 m above the arena floor, 45.5 mm off the vertical axis
         assert p[2] == pytest.approx(0.283) and np.hypot(p[0], p[1]) == pytest.approx(0.0455)
     angles = sorted(math.degrees(math.atan2(p[1], p[0])) % 360 for p in bases)
@@ -234,13 +252,18 @@ def test_trifinger_tips_can_meet_near_the_arena_centre():
     hand = load_hand("trifinger")
     plant, model, _, _, ctx = drake_plant(hand)
     set_drake_q(plant, model, ctx, KNOWN_GRASPS["trifinger"]["q"])
-    tips = np.array([plant.GetFrameByName(hand.tip_frame(f), model).CalcPoseInWorld(ctx).translation()
-                     for f in hand.fingers])  # (3, 3)
+    tips = np.array(
+        [
+            plant.GetFrameByName(hand.tip_frame(f), model).CalcPoseInWorld(ctx).translation()
+            for f in hand.fingers
+        ]
+    )  # (3, 3)
     centre = _X(KNOWN_GRASPS["trifinger"]["X_WO"])[:3, 3]  # the 6 cm cube's centre
     assert np.hypot(centre[0], centre[1]) < 0.02 and 0.0 < centre[2] < 0.1  # near the arena centre
     assert np.linalg.norm(tips - centre, axis=1).max() < 0.045  # every tip within 4.5 cm of it
     # ... and on three sides of it: the tips surround the centre (it lies inside their triangle in xy)
     a, b, c = tips[:, :2] - centre[:2]
+
     def cross2(u, v):
         return u[0] * v[1] - u[1] * v[0]
 
@@ -270,12 +293,16 @@ def test_known_grasp_reaches_its_contacts_without_penetration(name):
         p_W_tip = X_WO[:3, :3] @ (p_O + hand.tip_radius * n_O) + X_WO[:3, 3]
         np.testing.assert_allclose(X_WT[:3, 3], p_W_tip, atol=CONTACT_TOL, err_msg=f)
         if f in hand.pad_normals:  # a flat pad faces into the object
-            np.testing.assert_allclose(X_WT[:3, :3] @ hand.pad_normals[f], -X_WO[:3, :3] @ n_O,
-                                       atol=CONTACT_TOL)
+            np.testing.assert_allclose(
+                X_WT[:3, :3] @ hand.pad_normals[f], -X_WO[:3, :3] @ n_O, atol=CONTACT_TOL
+            )
     query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(root_ctx))
     inspector = query.inspector()
-    worst = min(p.distance for p in query.ComputeSignedDistancePairwiseClosestPoints(0.01)
-                if "object" in (inspector.GetName(p.id_A) + inspector.GetName(p.id_B)))
+    worst = min(
+        p.distance
+        for p in query.ComputeSignedDistancePairwiseClosestPoints(0.01)
+        if "object" in (inspector.GetName(p.id_A) + inspector.GetName(p.id_B))
+    )
     assert worst > -PENETRATION_TOL
 
 
@@ -293,8 +320,13 @@ def test_user_hand_example_loads():
 
 # ------------------------------------------------------------------------------------------- bad input
 FINGER_EDU = "package://example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf"
-GOOD = {"name": "one_finger", "urdf": FINGER_EDU, "base": "fixed", "tip_radius": 0.0095,
-        "fingers": {"f": "finger_tip_link"}}
+GOOD = {
+    "name": "one_finger",
+    "urdf": FINGER_EDU,
+    "base": "fixed",
+    "tip_radius": 0.0095,
+    "fingers": {"f": "finger_tip_link"},
+}
 
 
 def write_spec(tmp_path: Path, text_or_dict, name="spec.yaml") -> Path:
@@ -337,27 +369,30 @@ def test_malformed_yaml(tmp_path):
     assert str(p) in str(e.value)
 
 
-@pytest.mark.parametrize("key, value, needle", [
-    ("tip_radius", "big", "big"),
-    ("tip_radius", -0.01, "-0.01"),
-    ("tip_radius", float("nan"), "nan"),
-    ("fingers", ["finger_tip_link"], "fingers"),
-    ("fingers", {}, "fingers"),
-    ("name", 3, "name"),
-    ("base", "welded", "welded"),
-    ("mount", {"xyz": [0, 0]}, "mount.xyz"),
-    ("mount", {"xyz": [0, 0, 0], "quat": [1, 0, 0, 0]}, "quat"),
-    ("nominal_posture", {"elbow": 0.1}, "elbow"),
-    ("nominal_posture", {"finger_base_to_upper_joint": 2.0}, "outside the joint limits"),
-    ("nominal_posture", {"finger_base_to_upper_joint": "up"}, "up"),
-    ("effort_limits", {"knuckle_joint": 0.3}, "knuckle_joint"),
-    ("effort_limits", {"default": -1.0}, "-1.0"),
-    ("effort_limits", {"thumb_*": 0.3}, "thumb_*"),
-    ("pad_normals", {"f": [0, 0, 2]}, "unit"),
-    ("pad_normals", {"g": [0, 0, 1]}, "'g'"),
-    ("colour", "red", "colour"),
-    ("urdf", None, "urdf"),
-])
+@pytest.mark.parametrize(
+    "key, value, needle",
+    [
+        ("tip_radius", "big", "big"),
+        ("tip_radius", -0.01, "-0.01"),
+        ("tip_radius", float("nan"), "nan"),
+        ("fingers", ["finger_tip_link"], "fingers"),
+        ("fingers", {}, "fingers"),
+        ("name", 3, "name"),
+        ("base", "welded", "welded"),
+        ("mount", {"xyz": [0, 0]}, "mount.xyz"),
+        ("mount", {"xyz": [0, 0, 0], "quat": [1, 0, 0, 0]}, "quat"),
+        ("nominal_posture", {"elbow": 0.1}, "elbow"),
+        ("nominal_posture", {"finger_base_to_upper_joint": 2.0}, "outside the joint limits"),
+        ("nominal_posture", {"finger_base_to_upper_joint": "up"}, "up"),
+        ("effort_limits", {"knuckle_joint": 0.3}, "knuckle_joint"),
+        ("effort_limits", {"default": -1.0}, "-1.0"),
+        ("effort_limits", {"thumb_*": 0.3}, "thumb_*"),
+        ("pad_normals", {"f": [0, 0, 2]}, "unit"),
+        ("pad_normals", {"g": [0, 0, 1]}, "'g'"),
+        ("colour", "red", "colour"),
+        ("urdf", None, "urdf"),
+    ],
+)
 def test_bad_spec_values_name_the_offender(tmp_path, key, value, needle):
     with pytest.raises(HandError) as e:
         load_hand(spec_with(tmp_path, **{key: value}))
@@ -387,8 +422,10 @@ def test_finger_frame_not_a_link(tmp_path):
 
 
 def test_duplicate_finger_names(tmp_path):
-    text = (f"name: dup\nurdf: {FINGER_EDU}\nbase: fixed\ntip_radius: 0.01\n"
-            "fingers:\n  f: finger_tip_link\n  f: finger_lower_link\n")
+    text = (
+        f"name: dup\nurdf: {FINGER_EDU}\nbase: fixed\ntip_radius: 0.01\n"
+        "fingers:\n  f: finger_tip_link\n  f: finger_lower_link\n"
+    )
     with pytest.raises(HandError, match="'f'"):
         load_hand(write_spec(tmp_path, text))
 

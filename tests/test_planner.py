@@ -105,9 +105,9 @@ def test_the_forces_hold_the_object(planned):
 
 def test_torques_agree_with_drake(planned):
     """τ = −τ_g(q) + Σ J_vᵀ f by Drake's own plant of the same URDF (joints mapped by name)."""
+    from pydrake.math import RigidTransform
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import MultibodyPlant
-    from pydrake.math import RigidTransform
     from pydrake.multibody.tree import JacobianWrtVariable
 
     _, result = planned
@@ -187,7 +187,9 @@ def test_unreachable_contacts_are_ik_failed_not_an_exception():
 
 def test_torque_limit_exceeded_is_a_result_naming_the_joint():
     heavy = dict(BOX, mass=5.0)
-    result = plan("allegro_right", heavy, ALLEGRO_CONTACTS, options=PlanOptions(effort_limits={"joint_1.0": 0.01}))
+    result = plan(
+        "allegro_right", heavy, ALLEGRO_CONTACTS, options=PlanOptions(effort_limits={"joint_1.0": 0.01})
+    )
     assert result.status == "torque_exceeded"
     assert "joint_1.0" in result.reason or "N·m" in result.reason
     worst = max(result.torque_usage, key=result.torque_usage.get)
@@ -211,14 +213,27 @@ def test_contacts_on_one_face_are_friction_infeasible():
     [
         ("allegro_lefty", BOX, ALLEGRO_CONTACTS, HandError, "allegro_right"),
         ("allegro_right", BOX, {"thumb": [0.03, 0, 0], "pinky": [-0.03, 0, 0]}, HandError, "pinky"),
-        ("allegro_right", BOX, {"thumb": [0.03, 0, 0], "index": [-0.03, 0.0, 0.01], "middle": [0.0, 0.0, 0.05]},
-         ObjectError, "20.0 mm"),
+        (
+            "allegro_right",
+            BOX,
+            {"thumb": [0.03, 0, 0], "index": [-0.03, 0.0, 0.01], "middle": [0.0, 0.0, 0.05]},
+            ObjectError,
+            "20.0 mm",
+        ),
         ("allegro_right", BOX, {"thumb": [0.03, 0, 0], "index": [float("nan"), 0, 0]}, JobError, "finite"),
         ("allegro_right", {"shape": "cube", "size": 0.1}, ALLEGRO_CONTACTS, ObjectError, "cube"),
         ("allegro_right", BOX, [("thumb", [0.03, 0, 0]), ("thumb", [-0.03, 0, 0])], JobError, "thumb"),
         ("allegro_right", BOX, {"thumb": [0.03, 0, 0]}, GraspError, "at least 2 contacts"),
     ],
-    ids=["unknown-hand", "unknown-finger", "off-surface", "nan", "unknown-shape", "finger-twice", "one-contact"],
+    ids=[
+        "unknown-hand",
+        "unknown-finger",
+        "off-surface",
+        "nan",
+        "unknown-shape",
+        "finger-twice",
+        "one-contact",
+    ],
 )
 def test_bad_input_raises_a_handplan_error_that_names_it(hand, obj, contacts, error, needle):
     with pytest.raises(error) as e:
@@ -240,6 +255,11 @@ def test_object_position_is_honoured_by_a_fixed_base_hand():
     result = plan(job.hand, job.object, job.contacts, job.mu, options=PlanOptions(object_position=where))
     assert result.status == "ok", result.reason
     assert np.allclose(np.asarray(result.X_WO)[:3, 3], where, atol=1e-6)
-    far = plan(job.hand, job.object, job.contacts, job.mu,
-               options=PlanOptions(object_position=(0.0, 0.0, 2.0), ik_restarts=1))
+    far = plan(
+        job.hand,
+        job.object,
+        job.contacts,
+        job.mu,
+        options=PlanOptions(object_position=(0.0, 0.0, 2.0), ik_restarts=1),
+    )
     assert far.status == "ik_failed"

@@ -10,9 +10,25 @@ from handplan.errors import JobError
 from handplan.results import IKReport, PlanResult, read_result, write_result
 
 REQUIRED = {
-    "status", "reason", "hand", "hand_urdf", "fingers", "tip_frames", "tip_radius", "contacts_O",
-    "normals_O", "com_O", "gravity_dir_O", "cost", "X_WO", "base_X_W", "q", "forces_W", "torques",
-    "effort_limits", "ik",
+    "status",
+    "reason",
+    "hand",
+    "hand_urdf",
+    "fingers",
+    "tip_frames",
+    "tip_radius",
+    "contacts_O",
+    "normals_O",
+    "com_O",
+    "gravity_dir_O",
+    "cost",
+    "X_WO",
+    "base_X_W",
+    "q",
+    "forces_W",
+    "torques",
+    "effort_limits",
+    "ik",
 }
 
 

@@ -43,7 +43,8 @@ def test_matches_drake_gravity_and_jacobians(name):
         W = plant.world_frame()
         for i, f in enumerate(hand.fingers):
             J = plant.CalcJacobianTranslationalVelocity(
-                ctx, JacobianWrtVariable.kV, m.tip_frames[f], p_TC[i], W, W)
+                ctx, JacobianWrtVariable.kV, m.tip_frames[f], p_TC[i], W, W
+            )
             tau = tau + J.T @ f_W[i]
         assert set(res.joints) == set(m.joint_names)
         for j in res.joints:
