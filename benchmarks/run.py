@@ -48,8 +48,16 @@ def table(rows: list[dict]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--smoke", action="store_true", help="quick run that checks the benchmarks and answers")
-    ap.add_argument("--only", nargs="*", default=None, help="benchmark modules to run (default: all)")
+    ap.add_argument(
+        "--only", nargs="*", default=None, help="benchmarks to run, e.g. plan or bench_plan (default: all)"
+    )
     args = ap.parse_args(argv)
+    if args.only:
+        names = [n if n.startswith("bench_") else f"bench_{n}" for n in args.only]
+        unknown = [n for n in names if n not in MODULES]
+        if unknown:
+            ap.error(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(MODULES)}")
+        args.only = names
     rows: list[dict] = []
     failed: list[str] = []
     t0 = time.perf_counter()

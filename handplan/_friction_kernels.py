@@ -585,3 +585,113 @@ def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lam0, warm, prm
         for j in range(d):
             c += x[i, j] * x[i, j]
     return st, c, it
+
+
+@_jit
+def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam):  # noqa: ANN001, ANN201
+    """Maximize the radius r(ĝ) of the set K of totals −Σ f_i the cones can supply with ‖x‖ ≤ 1 and no moment.
+
+    The cost at a direction is V(ĝ) = (m g)²/r(ĝ)² (homogeneity; no caps), so the attitude of least cost is
+    the farthest point of the convex set K. Each step maximizes the linear function c·u over K: the least
+    ‖x‖ with c·u = 1 and no moment, u = −A_f x (one semismooth Newton solve, warm-started), then c ← u/‖u‖.
+    r grows monotonically: r(c_new) ≥ ‖u‖/‖x‖ ≥ c·u/‖x‖ ≥ r(c). A fixed point is a KKT point of max ‖u‖ on K.
+
+    Returns (status, v, iterations, converged): v = ‖x‖²/‖u‖² bounds V(g_out)/(m g)² from above (equal at a
+    fixed point). status is OPTIMAL after at least one solved step, else the first solve's status.
+    """
+    n, m, d = A3.shape
+    mp = 1 + (m - d)  # one force row (along c) and the moment rows
+    A3p = np.empty((n, mp, d))
+    for i in range(n):
+        for t in range(mp - 1):
+            for j in range(d):
+                A3p[i, 1 + t, j] = A3[i, d + t, j]
+    M = np.empty((mp, mp))
+    L = np.zeros((mp, mp))
+    Minv = np.empty((mp, mp))
+    e = np.empty(mp)
+    col = np.empty(mp)
+    b = np.zeros(mp)
+    b[0] = -1.0
+    x = np.empty((n, d))
+    lam_t = np.empty(mp)
+    c = np.empty(d)
+    u = np.empty(d)
+    for k in range(d):
+        c[k] = c0[k]
+        g_out[k] = c0[k]
+    best_v = math.inf
+    status = FAILED
+    converged = False
+    stalled = 0
+    it = 0
+    for it in range(1, max_iter + 1):
+        for i in range(n):
+            for j in range(d):
+                s = 0.0
+                for k in range(d):
+                    s += c[k] * A3[i, k, j]
+                A3p[i, 0, j] = s
+        M[:, :] = 0.0
+        for i in range(n):
+            for a in range(mp):
+                for cc in range(mp):
+                    s = 0.0
+                    for j in range(d):
+                        s += A3p[i, a, j] * A3p[i, cc, j]
+                    M[a, cc] += s
+        if not _cholesky(M, L, mp, 0.0):
+            break
+        dmax = 0.0
+        pmin = math.inf
+        for a in range(mp):
+            dmax = max(dmax, M[a, a])
+            pmin = min(pmin, L[a, a] * L[a, a])
+        if pmin <= 1e-12 * dmax:  # no moment-free total force along c (e.g. a contact line through the COM)
+            break
+        for cc in range(mp):
+            e[:] = 0.0
+            e[cc] = 1.0
+            _chol_solve(L, e, col, mp)
+            Minv[:, cc] = col
+        warm = it > 1
+        st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, lam, warm, prm, x, lam_t)
+        if st == FAILED and warm:
+            st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, lam, False, prm, x, lam_t)
+        if st != OPTIMAL:
+            if it == 1:
+                status = st
+            break
+        status = OPTIMAL
+        lam[:] = lam_t
+        x2 = 0.0
+        for i in range(n):
+            for j in range(d):
+                x2 += x[i, j] * x[i, j]
+        u2 = 0.0
+        for k in range(d):
+            s = 0.0
+            for i in range(n):
+                for j in range(d):
+                    s += A3[i, k, j] * x[i, j]
+            u[k] = -s
+            u2 += s * s
+        v = x2 / u2
+        un = math.sqrt(u2)
+        step2 = 0.0
+        for k in range(d):
+            dk = u[k] / un - c[k]
+            step2 += dk * dk
+            c[k] = u[k] / un
+        if v < best_v * (1.0 - 1e-15):
+            stalled = 0
+        else:
+            stalled += 1
+        if v <= best_v:
+            best_v = v
+            for k in range(d):
+                g_out[k] = c[k]
+        if math.sqrt(step2) <= tol or stalled >= 3:  # a fixed point, or V no longer falls (rounding)
+            converged = True
+            break
+    return status, best_v, it, converged

@@ -35,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -94,6 +95,8 @@ PATTERN_INIT_STEP_RAD = 0.05  # first sampling radius of the crease search that 
 PATTERN_DIRECTIONS = 8  # gradients sampled around the point per crease-search step
 PATTERN_MIN_STEP_RAD = 1e-7  # the crease search stops below this radius [rad]
 CREASE_COST_RTOL = 1e-10  # ... or when a step lowers the cost by less than this fraction (flat valleys) [-]
+FARTHEST_MAX_ITER = 300  # fixed-point steps per start of the farthest-point ascent (uncapped problems)
+FARTHEST_STEP_TOL_RAD = 1e-10  # it has converged when a step turns ĝ by less than this [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
 
 Array = NDArray[np.float64]
@@ -886,9 +889,12 @@ def optimal_attitude_friction(
     V(ĝ) of :func:`solve_contact_forces` is minimized over gravity directions: a Fibonacci grid on the
     sphere (or a uniform grid on the circle in 2D and for two contacts in 3D, which can only be held with
     gravity in the plane through the COM and both contacts) plus the theorem's direction and its antipode,
-    then Riemannian gradient descent from the best few distinct samples. The gradient is free: it is the
-    dual multiplier of the equilibrium, ∂V/∂ĝ = −2 (m g)² λ_force. The grid is solved in one compiled call,
-    each direction warm-started from the dual of its nearest neighbour solved before it.
+    solved in one compiled call (each direction warm-started from the dual of its nearest neighbour), then a
+    local search from the best few distinct samples. Without caps V(ĝ) = (m g)²/r(ĝ)², r the radial function
+    of a convex set of supportable totals, and the local search is a monotone farthest-point ascent that
+    lands on creases (a contact's force reaching zero) exactly (docs/theory.md §8). With caps it is
+    Riemannian gradient descent (the gradient is the dual, ∂V/∂ĝ = −2 (m g)² λ_force) followed by gradient
+    sampling along creases.
 
     Args:
         grasp: contacts, outward unit normals, mass and gravity.
@@ -969,6 +975,9 @@ def optimal_attitude_friction(
         if len(chosen) == REFINE_STARTS:
             break
     best_g, best_cost = G[chosen[0]], float(costs[chosen[0]])
+    if prob.caps is None and solver != "clarabel":
+        best_g, best_cost = _farthest_ascent(ev, G, costs, lams, chosen, circle, best_g, best_cost)
+        return _final(prob, solver, best_g, G[chosen[0]], result)
     for i in chosen:
         g_r, cost_r, _ = _refine(ev, G[i], float(costs[i]), _warm(lams[i], solver), circle)
         if cost_r < best_cost:
@@ -988,15 +997,75 @@ def optimal_attitude_friction(
         )
         if cost_p < best_cost:
             best_g, best_cost = g_p, cost_p
-    # The answer is a cold solve, as solve_contact_forces would give at that direction. Warm-started costs
-    # differ from cold ones by rounding, so a refinement that only moved by rounding is checked against the
-    # best sample solved the same way.
+    return _final(prob, solver, best_g, G[chosen[0]], result)
+
+
+def _final(
+    prob: _Problem,
+    solver: str,
+    best_g: Array,
+    g_sample: Array,
+    result: Callable[[Array, FrictionSolution], Any],
+) -> AttitudeResult:
+    """The answer as a cold solve, as solve_contact_forces would give at that direction.
+
+    Warm-started costs differ from cold ones by rounding, so a refinement that only moved by rounding is
+    checked against the best sample solved the same way.
+    """
     sol = _solve(prob, best_g, solver)
-    if best_g is not G[chosen[0]]:
-        sol_0 = _solve(prob, G[chosen[0]], solver)
+    if best_g is not g_sample:
+        sol_0 = _solve(prob, g_sample, solver)
         if sol_0.cost <= sol.cost:
-            best_g, sol = G[chosen[0]], sol_0
+            best_g, sol = g_sample, sol_0
     return result(best_g, sol)
+
+
+def _farthest_ascent(
+    ev: _Evaluator,
+    G: Array,
+    costs: Array,
+    lams: Array,
+    chosen: list[int],
+    circle: tuple[Array, Array] | None,
+    best_g: Array,
+    best_cost: float,
+) -> tuple[Array, float]:
+    """From each chosen sample, the farthest-point ascent of the kernels (V = (m g)²/r(ĝ)², see theory.md §8).
+
+    Without caps V is homogeneous: V(ĝ) = (m g)²/r(ĝ)², r the radius of the convex set K of moment-free totals
+    the cones supply with ‖x‖ ≤ 1. Maximizing c·u over K for c = the current ĝ and stepping to the maximizer's
+    direction raises r monotonically and stops at a KKT point, corners of K (creases of V, where a contact's
+    force reaches zero) included, in tens of ~2 µs steps. A start that does not converge (none seen) is
+    finished by the descent of :func:`_refine`.
+    """
+    K = ev._K  # noqa: SLF001 - the evaluator's kernels
+    prob = ev.prob
+    d = prob.grasp.dim
+    for i in chosen:
+        g_out = np.empty(d)
+        lam = np.zeros(1 + prob.wdim - d)
+        st, v, _, converged = K.farthest(
+            prob.A3,
+            prob.mu,
+            np.ascontiguousarray(G[i]),
+            FARTHEST_MAX_ITER,
+            FARTHEST_STEP_TOL_RAD,
+            _PARAMS,
+            g_out,
+            lam,
+        )
+        if st != K.OPTIMAL:  # no moment-free total along this sample (e.g. a contact line through the COM)
+            g_r, cost_r, _ = _refine(ev, G[i], float(costs[i]), _warm(lams[i], "auto"), circle)
+        else:
+            g_r, cost_r = _retract(g_out, circle), v * ev.W2
+            if not converged:
+                ev.lam = None
+                c0, lam0 = ev.cost(g_r)
+                if math.isfinite(c0):
+                    g_r, cost_r, _ = _refine(ev, g_r, c0, lam0, circle)
+        if cost_r < best_cost:
+            best_g, best_cost = g_r, cost_r
+    return best_g, best_cost
 
 
 def _warm(lam: Array, solver: str) -> Array | None:

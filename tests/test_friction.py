@@ -328,6 +328,54 @@ def test_attitude_search_beats_a_dense_grid_of_attitudes(seed: int) -> None:
     assert res.cost <= best * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_thumb_against_two_fingers_rests_the_object_on_the_two(seed: int) -> None:
+    """A thumb on one face, two fingers on the opposite one (the demo's grasp), μ = 0.8.
+
+    The frictionless optimum ±ĝ* would need the pair to pull, so friction moves it. The object then rests
+    on the two fingers with the thumb idle: gravity points from the COM through their midpoint, each
+    carries m g/2 straight up, and V = (m g)²/2 — the two-contact theorem for the pair (a point where V has
+    a crease: the thumb's force just reaches zero there).
+    """
+    rng = np.random.default_rng(seed)
+    dy, dz = rng.uniform(-0.005, 0.005, size=(2, 3))
+    p = np.array([[0.03, dy[0], dz[0]], [-0.03, 0.015 + dy[1], dz[1]], [-0.03, -0.015 + dy[2], dz[2]]])
+    grasp = Grasp(p, [[1, 0, 0], [-1, 0, 0], [-1, 0, 0]], mass=0.2)
+    res = optimal_attitude_friction(grasp, 0.8)
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    W = grasp.weight
+    assert res.cost == pytest.approx(W**2 / 2, rel=1e-9)
+    assert res.friction.normal_forces[0] <= 1e-7 * W
+    mid = p[1:].mean(axis=0)
+    assert np.arccos(min(1.0, float(res.gravity_dir @ mid) / np.linalg.norm(mid))) <= 1e-6
+    np.testing.assert_allclose(
+        res.friction.forces[1:], np.tile(-W / 2 * res.gravity_dir, (2, 1)), atol=1e-6 * W
+    )
+
+
+@pytest.mark.parametrize("seed", [1, 4, 9, 16])
+def test_capped_search_agrees_with_the_uncapped_ascent_when_caps_are_loose(seed: int) -> None:
+    """Two independent searches: with caps (grid + descent + gradient sampling along creases) and without
+    (the farthest-point ascent, V = (m g)²/r²). Caps of 10⁴ weights never bind, so the optima coincide;
+    and with caps that bind the capped optimum costs no less and still beats sampled attitudes."""
+    n, mu = 3 + seed % 2, [0.4, 0.8][seed % 2]
+    grasp = random_grasp(seed, n)
+    free = optimal_attitude_friction(grasp, mu, check_theorem=False)
+    loose = optimal_attitude_friction(grasp, mu, max_normal_force=1e4 * grasp.weight, check_theorem=False)
+    assert free.friction.feasible and loose.friction.feasible
+    assert free.cost <= loose.cost * (1 + 1e-9)  # the ascent is never the worse of the two
+    assert loose.cost == pytest.approx(free.cost, rel=1e-5)
+    cap = 1.05 * float(free.friction.normal_forces.max())  # just above the free optimum's largest push
+    tight = optimal_attitude_friction(grasp, mu, max_normal_force=cap)
+    assert tight.friction.feasible
+    assert_physical(grasp, tight.gravity_dir, tight.friction, caps=[cap] * n)
+    assert tight.cost >= free.cost * (1 - 1e-9)
+    rng = np.random.default_rng(seed)
+    for g in rng.normal(size=(200, 3)):
+        s = solve_contact_forces(grasp, g, mu, max_normal_force=cap)
+        assert tight.cost <= s.cost * (1 + 1e-7)
+
+
 def test_two_contact_search_stays_on_the_feasible_circle() -> None:
     grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
     res = optimal_attitude_friction(grasp, 0.7)
