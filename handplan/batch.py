@@ -62,7 +62,9 @@ JOB_FILE_SUFFIXES = (".yaml", ".yml")  # job files a JOBS folder may hold
 LINE_KEY_PREFIX = "line:"  # record id of a JSONL line without a usable id: "line:<n>" (1-based)
 ERROR_JOB = "job"  # the "error" of a record whose job could not be planned (bad input)
 MP_CONTEXT = "spawn"  # start method of local workers: no fork of a process that has Drake loaded
-PREFETCH_PER_WORKER = 2  # jobs in flight per worker: keeps workers busy, keeps a stop prompt [-]
+PREFETCH_PER_WORKER = 2  # tasks in flight per worker: keeps workers busy, keeps a stop prompt [-]
+CHUNK_TARGET_S = 0.05  # a task carries as many jobs as take about this long on a worker [s]
+CHUNK_MAX = 16  # ... but never more than this many jobs
 POLL_S = 0.2  # how often the parent wakes to check for a stop request [s]
 DASK_POLL_S = 0.01  # longest wait between checks of Dask's as_completed queue [s]
 DASK_PREFETCH_PER_THREAD = 4  # Dask tasks in flight per worker thread: covers the scheduler round trip [-]
@@ -219,6 +221,21 @@ class _Outcome:
     status: str | None
     line: bytes | None
     internal_error: str | None = None
+    seconds: float = 0.0  # the worker's wall time on this job [s]
+
+
+def _plan_chunk(items: Sequence[tuple[Job, str, str]]) -> list[_Outcome]:
+    """Plan (job, key, source) items in a worker process, one outcome each (module level: picklable).
+
+    Several short jobs per task keep the parent's per-task work (pickling, the pool's pipes, futures)
+    from taking a core's share the workers need.
+    """
+    out = []
+    for job, key, source in items:
+        t0 = time.perf_counter()
+        outcome = _plan_entry(job, key, source)
+        out.append(replace(outcome, seconds=time.perf_counter() - t0))
+    return out
 
 
 def _plan_entry(job: Job, key: str, source: str) -> _Outcome:
@@ -435,6 +452,34 @@ def _terminate_pool(pool: cf.ProcessPoolExecutor) -> None:
             p.join(timeout=STOP_GRACE_S)
 
 
+def _items(chunk: list[BatchJob]) -> list[tuple[Job, str, str]]:
+    return [(_job_of(e), e.key, e.source) for e in chunk]
+
+
+def _pair(
+    chunk: list[BatchJob], result: list[_Outcome] | BaseException
+) -> list[tuple[BatchJob, _Outcome | BaseException]]:
+    """Each job of a finished task with its outcome (or the task's exception, for all of them)."""
+    if isinstance(result, BaseException):
+        return [(e, result) for e in chunk]
+    if len(result) != len(chunk):
+        err = RuntimeError(f"a task of {len(chunk)} jobs returned {len(result)} outcomes")
+        return [(e, err) for e in chunk]
+    return list(zip(chunk, result, strict=True))
+
+
+def _chunk_size(queued: int, slots: int, job_s: float | None) -> int:
+    """Jobs per task: about CHUNK_TARGET_S of work, at most CHUNK_MAX.
+
+    Small enough near the end that every worker still gets a share; one job per task until a job's time
+    has been seen.
+    """
+    if job_s is None:
+        return 1
+    k = int(CHUNK_TARGET_S / max(job_s, 1e-6))
+    return max(1, min(k, CHUNK_MAX, queued // (2 * max(slots, 1))))
+
+
 class _LocalEngine:
     def __init__(self, workers: int, pool: cf.ProcessPoolExecutor | None) -> None:
         self.workers = workers
@@ -443,10 +488,11 @@ class _LocalEngine:
         if self.owned:
             _start_all_workers(self.pool, workers)
         self.capacity = workers * PREFETCH_PER_WORKER
-        self.pending: dict[cf.Future, BatchJob] = {}
+        self.slots = workers
+        self.pending: dict[cf.Future, list[BatchJob]] = {}
 
-    def submit(self, entry: BatchJob) -> None:
-        self.pending[self.pool.submit(_plan_entry, _job_of(entry), entry.key, entry.source)] = entry
+    def submit(self, chunk: list[BatchJob]) -> None:
+        self.pending[self.pool.submit(_plan_chunk, _items(chunk))] = chunk
 
     def wait(self, timeout: float) -> list[tuple[BatchJob, _Outcome | BaseException]]:
         if not self.pending:
@@ -454,9 +500,9 @@ class _LocalEngine:
         done, _ = cf.wait(list(self.pending), timeout=timeout, return_when=cf.FIRST_COMPLETED)
         out: list[tuple[BatchJob, _Outcome | BaseException]] = []
         for fut in done:
-            entry = self.pending.pop(fut)
+            chunk = self.pending.pop(fut)
             exc = fut.exception()
-            out.append((entry, exc if exc is not None else fut.result()))
+            out += _pair(chunk, exc if exc is not None else fut.result())
         return out
 
     def restart_needed(self, exc: BaseException) -> bool:
@@ -464,7 +510,7 @@ class _LocalEngine:
 
     def restart(self) -> list[BatchJob]:
         """Replace a broken pool (a worker died: every in-flight job is lost); return those jobs."""
-        lost = list(self.pending.values())
+        lost = [e for chunk in self.pending.values() for e in chunk]
         self.pending.clear()
         _terminate_pool(self.pool)
         self.pool = local_pool(self.workers)
@@ -514,21 +560,25 @@ class _DaskEngine:
             self.client = distributed.Client(self.cluster)
         self.where = scheduler or getattr(self.client.scheduler, "address", "a client's scheduler")
         self.ac = distributed.as_completed(loop=self.client.loop, with_results=True, raise_errors=False)
-        self.pending: dict[str, BatchJob] = {}
-        self._capacity, self._capacity_at = 0, -math.inf
+        self.pending: dict[str, list[BatchJob]] = {}
+        self._threads, self._threads_at = 1, -math.inf
+
+    @property
+    def slots(self) -> int:
+        """Worker threads of the cluster (asked again every few seconds: it may grow or shrink)."""
+        now = time.monotonic()
+        if now - self._threads_at > DASK_CAPACITY_REFRESH_S:
+            self._threads, self._threads_at = sum(self.client.nthreads().values()) or 1, now
+        return self._threads
 
     @property
     def capacity(self) -> int:
-        """Tasks in flight: DASK_PREFETCH_PER_THREAD per worker thread (the cluster may grow or shrink)."""
-        now = time.monotonic()
-        if now - self._capacity_at > DASK_CAPACITY_REFRESH_S:
-            threads = sum(self.client.nthreads().values()) or 1
-            self._capacity, self._capacity_at = threads * DASK_PREFETCH_PER_THREAD, now
-        return self._capacity
+        """Tasks in flight: DASK_PREFETCH_PER_THREAD per worker thread."""
+        return self.slots * DASK_PREFETCH_PER_THREAD
 
-    def submit(self, entry: BatchJob) -> None:
-        fut = self.client.submit(_plan_entry, _job_of(entry), entry.key, entry.source, pure=False)
-        self.pending[fut.key] = entry
+    def submit(self, chunk: list[BatchJob]) -> None:
+        fut = self.client.submit(_plan_chunk, _items(chunk), pure=False)
+        self.pending[fut.key] = chunk
         self.ac.add(fut)
 
     def wait(self, timeout: float) -> list[tuple[BatchJob, _Outcome | BaseException]]:
@@ -545,16 +595,16 @@ class _DaskEngine:
             batch = self.ac.next_batch(block=False)
         out: list[tuple[BatchJob, _Outcome | BaseException]] = []
         for fut, res in batch:
-            entry = self.pending.pop(fut.key, None)
-            if entry is None:
+            chunk = self.pending.pop(fut.key, None)
+            if chunk is None:
                 continue  # cancelled
             if fut.status == "error":
                 _, exc, _ = res
-                out.append((entry, exc))
-            elif fut.status == "cancelled" or not isinstance(res, _Outcome):
-                out.append((entry, RuntimeError(f"the Dask task ended as {fut.status}")))
+                out += _pair(chunk, exc)
+            elif fut.status == "cancelled" or not isinstance(res, list):
+                out += _pair(chunk, RuntimeError(f"the Dask task ended as {fut.status}"))
             else:
-                out.append((entry, res))
+                out += _pair(chunk, res)
         return out
 
     def restart_needed(self, exc: BaseException) -> bool:
@@ -753,6 +803,7 @@ def _plan_queue(
         flush=True,
     )
     planned = 0
+    job_s, timed = 0.0, 0  # the workers' total time on the jobs they planned [s], and how many
     t_plan = time.perf_counter()
     deaths: Counter[str] = Counter()
     stop_deadline: float | None = None
@@ -765,11 +816,14 @@ def _plan_queue(
             if stop_deadline is not None and (len(stop) > 1 or time.monotonic() > stop_deadline):
                 break
             while queue and not stop and len(eng.pending) < eng.capacity:
-                eng.submit(queue.popleft())
+                k = _chunk_size(len(queue), eng.slots, job_s / timed if timed else None)
+                eng.submit([queue.popleft() for _ in range(min(k, len(queue)))])
             broken: list[BatchJob] = []
             for entry, outcome in eng.wait(POLL_S):
                 if isinstance(outcome, _Outcome):
                     planned += 1
+                    job_s += outcome.seconds
+                    timed += 1
                     if outcome.line is not None:
                         write(outcome.line, outcome.status or INVALID)
                     else:
