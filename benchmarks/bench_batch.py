@@ -75,16 +75,20 @@ def warm_jobs() -> list:
     return [e.job for e in make_jobs(4, friction_every=MIXED_FRICTION_EVERY)]
 
 
-def bench_local(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
+def bench_local(jobs: list[BatchJob], workers: int, folder: Path, tag: str) -> dict:
     t0 = time.perf_counter()
     pool = local_pool(workers, warm_jobs=warm_jobs())
     try:
         warm_local_pool(pool, workers)
         startup = time.perf_counter() - t0
-        out = folder / f"local{workers}.jsonl"
+        out = folder / f"{tag}-local{workers}.jsonl"  # a fresh file per run: nothing is resumed
         summary = run_batch(jobs, out, workers=workers, pool=pool, progress=False)
     finally:
         pool.shutdown(wait=True)
+    if summary.planned != len(jobs) or summary.written != len(jobs):
+        raise AssertionError(
+            f"{workers} worker(s) planned {summary.planned} and wrote {summary.written} of {len(jobs)}"
+        )
     return {"startup_s": startup, "gps": summary.grasps_per_s, "summary": summary}
 
 
@@ -120,8 +124,8 @@ def run(smoke: bool) -> list[dict]:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        one = bench_local(mixed, 1, folder)
-        two = bench_local(mixed, 2, folder)
+        one = bench_local(mixed, 1, folder, "mixed")
+        two = bench_local(mixed, 2, folder, "mixed")
         rows.append(speedup_row("half with friction", one, two, n))
         rows.append(
             {
@@ -135,8 +139,8 @@ def run(smoke: bool) -> list[dict]:
         print(f"statuses (2 workers, mixed): {two['summary'].counts}", file=sys.stderr)
         if not smoke:
             cheap = make_jobs(CHEAP_JOBS_FACTOR * n)
-            one_c = bench_local(cheap, 1, folder)
-            two_c = bench_local(cheap, 2, folder)
+            one_c = bench_local(cheap, 1, folder, "cheap")
+            two_c = bench_local(cheap, 2, folder, "cheap")
             rows.append(speedup_row("closed form only (~4 ms jobs)", one_c, two_c, len(cheap)))
             dask = bench_dask(mixed, 2, folder)
             rows.append(

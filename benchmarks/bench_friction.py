@@ -1,11 +1,16 @@
-"""Median time per friction solve (3D, 3 and 4 contacts): handplan's dual Newton vs cvxpy + Clarabel.
+"""Friction: median time per solve (3D, 3 and 4 contacts) and per attitude search, against cvxpy + Clarabel.
 
     .venv/bin/python benchmarks/bench_friction.py [--smoke]
 
 The baseline is given every advantage: one parametrized (DPP) cvxpy problem per contact count, compiled once,
 so each solve only updates parameters and calls Clarabel. Ours is the public ``solve_contact_forces`` call,
 validation and setup included. Drake MathematicalProgram + Clarabel (our reference path) is timed too.
-Answers are compared (max force difference relative to the weight).
+Answers are compared (max force difference relative to the weight) and must agree to FORCE_AGREE.
+
+The attitude search (``optimal_attitude_friction``) is timed against what a user would write around the
+same compiled cvxpy problem: V(ĝ) over spherical angles, sampled at SEARCH_SAMPLES random directions, then
+scipy's Nelder–Mead from the best SEARCH_STARTS feasible ones (infeasible directions cost inf). Ours must
+be at least as good: V_ours ≤ V_baseline (1 + 1e-6).
 """
 
 from __future__ import annotations
@@ -15,13 +20,19 @@ import statistics
 import time
 
 import numpy as np
+from scipy.optimize import minimize
 
-from handplan.friction import solve_contact_forces
+from handplan.friction import optimal_attitude_friction, solve_contact_forces
 from handplan.statics import Grasp, grasp_matrix
 
 MU = 0.5
 TARGET_US = 100.0
 TARGET_RATIO = 10.0
+FORCE_AGREE = 1e-3  # max |Δf| / (m g) between our forces and an interior-point solver's [-]
+SEARCH_MU = 0.8
+SEARCH_SAMPLES = 50  # random directions the baseline samples before its local searches
+SEARCH_STARTS = 4  # Nelder–Mead starts (the best feasible samples)
+SEARCH_COST_RTOL = 1e-6  # our optimum may not cost more than the baseline's by this fraction [-]
 
 
 def _problems(n: int, count: int, seed: int) -> list[tuple[Grasp, np.ndarray]]:
@@ -41,7 +52,7 @@ def _problems(n: int, count: int, seed: int) -> list[tuple[Grasp, np.ndarray]]:
 class _CvxpyBaseline:
     """min ‖f‖² s.t. equilibrium and cones, with the grasp as cvxpy Parameters (compiled once)."""
 
-    def __init__(self, n: int) -> None:
+    def __init__(self, n: int, mu: float = MU) -> None:
         import cvxpy as cp
 
         self.cp = cp
@@ -54,10 +65,20 @@ class _CvxpyBaseline:
         for i in range(n):
             xi = self.x[3 * i : 3 * i + 3]
             fn = -(self.N[i] @ xi)
-            cons += [fn >= 0, cp.SOC(MU * fn, self.T[i] @ xi)]
+            cons += [fn >= 0, cp.SOC(mu * fn, self.T[i] @ xi)]
         self.prob = cp.Problem(cp.Minimize(cp.sum_squares(self.x)), cons)
 
-    def solve(self, grasp: Grasp, g: np.ndarray) -> np.ndarray:
+    def cost(self, grasp: Grasp, g: np.ndarray) -> float:
+        """V(ĝ) [N²], inf where no push-only forces in the cones hold the object."""
+        try:
+            f = self.solve(grasp, g / np.linalg.norm(g))
+        except self.cp.error.SolverError:
+            return float("inf")
+        if self.prob.status != self.cp.OPTIMAL or f is None:
+            return float("inf")
+        return float((f**2).sum())
+
+    def solve(self, grasp: Grasp, g: np.ndarray) -> np.ndarray | None:
         n = grasp.n
         L = float(np.linalg.norm(grasp.contacts, axis=1).max())
         G = grasp_matrix(grasp.contacts)
@@ -71,7 +92,84 @@ class _CvxpyBaseline:
             self.N[i].value = nv
             self.T[i].value = np.stack([t1, np.cross(nv, t1)])
         self.prob.solve(solver=self.cp.CLARABEL)
+        if self.x.value is None:
+            return None
         return self.x.value.reshape(n, 3) * grasp.weight
+
+
+def _direction(a: np.ndarray) -> np.ndarray:
+    az, el = a
+    return np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+
+
+def baseline_search(base: _CvxpyBaseline, grasp: Grasp, rng: np.random.Generator) -> tuple[float, np.ndarray]:
+    """Random samples, then Nelder–Mead over (azimuth, elevation) from the best feasible ones."""
+    angles = np.stack(
+        [rng.uniform(-np.pi, np.pi, SEARCH_SAMPLES), np.arcsin(rng.uniform(-1, 1, SEARCH_SAMPLES))], 1
+    )
+    costs = np.array([base.cost(grasp, _direction(a)) for a in angles])
+    best_v, best_a = float("inf"), angles[0]
+    for i in np.argsort(costs)[:SEARCH_STARTS]:
+        if not np.isfinite(costs[i]):
+            break
+        r = minimize(
+            lambda a: base.cost(grasp, _direction(a)),
+            angles[i],
+            method="Nelder-Mead",
+            options={"xatol": 1e-9, "fatol": 1e-12 * costs[i], "maxfev": 400},
+        )
+        if r.fun < best_v:
+            best_v, best_a = float(r.fun), r.x
+    return best_v, _direction(best_a)
+
+
+def _search_grasps(count: int, seed: int) -> list[Grasp]:
+    """Thumb against two fingers (the demo's grasp, slid by up to 5 mm) and random 4-contact grasps."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        if len(out) % 2 == 0:
+            dy, dz = rng.uniform(-0.005, 0.005, size=(2, 3))
+            p = np.array(
+                [[0.03, dy[0], dz[0]], [-0.03, 0.015 + dy[1], dz[1]], [-0.03, -0.015 + dy[2], dz[2]]]
+            )
+            out.append(Grasp(p, [[1.0, 0, 0], [-1.0, 0, 0], [-1.0, 0, 0]], mass=0.2))
+        else:
+            dirs = rng.normal(size=(4, 3))
+            dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+            grasp = Grasp(
+                0.05 * dirs + rng.uniform(-1, 1, 3) * 0.025, dirs, mass=float(rng.uniform(0.1, 2.0))
+            )
+            if np.isfinite(optimal_attitude_friction(grasp, SEARCH_MU).cost):
+                out.append(grasp)
+    return out
+
+
+def search_row(smoke: bool) -> dict:
+    grasps = _search_grasps(2 if smoke else 10, seed=11)
+    bases = {n: _CvxpyBaseline(n, SEARCH_MU) for n in {g.n for g in grasps}}
+    rng = np.random.default_rng(5)
+    ours_t, base_t, worst = [], [], -np.inf
+    for grasp in grasps:
+        optimal_attitude_friction(grasp, SEARCH_MU)  # warm (kernels loaded)
+        t = time.perf_counter()
+        ours = optimal_attitude_friction(grasp, SEARCH_MU)
+        ours_t.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        v_base, _ = baseline_search(bases[grasp.n], grasp, rng)
+        base_t.append(time.perf_counter() - t)
+        if ours.cost > v_base * (1 + SEARCH_COST_RTOL):
+            raise AssertionError(f"attitude search: ours {ours.cost:.9g} N² > baseline {v_base:.9g} N²")
+        worst = max(worst, (ours.cost - v_base) / v_base)
+    ours_ms, base_ms = 1e3 * statistics.median(ours_t), 1e3 * statistics.median(base_t)
+    return {
+        "benchmark": f"friction attitude search, μ = {SEARCH_MU:g} [ms] ({len(grasps)} grasps; ours − baseline "
+        f"cost ≤ {worst:+.1e} relative)",
+        "ours": ours_ms,
+        "baseline": base_ms,
+        "ratio": base_ms / ours_ms,
+        "target": "V ≤ baseline's (baseline: random samples + Nelder–Mead on cvxpy + Clarabel solves)",
+    }
 
 
 def _median_us(fn, items) -> tuple[float, list]:
@@ -104,6 +202,10 @@ def run(smoke: bool = False) -> list[dict]:
             for o, d, (gr, _) in zip(ours, drake, probs, strict=True)
         )
         fallbacks = sum("fallback" in o.solver for o in ours)
+        if max(diff_cvx, diff_drake) > FORCE_AGREE:
+            raise AssertionError(
+                f"{n} contacts: forces differ by {max(diff_cvx, diff_drake):.2e} m g from Clarabel"
+            )
         rows.append(
             {
                 "benchmark": f"friction_solve_3d_{n}_contacts_us",
@@ -118,6 +220,7 @@ def run(smoke: bool = False) -> list[dict]:
                 "fallbacks_to_clarabel": fallbacks,
             }
         )
+    rows.append(search_row(smoke))
     return rows
 
 
@@ -125,7 +228,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="a quick run on a few problems")
     args = ap.parse_args()
-    for r in run(args.smoke):
+    rows = run(args.smoke)
+    search = rows.pop()
+    print(f"{search['benchmark']}: ours {search['ours']:.2f} ms, baseline {search['baseline']:.0f} ms")
+    for r in rows:
         print(
             f"{r['benchmark']}: ours {r['ours']:.0f} µs, cvxpy+Clarabel {r['baseline']:.0f} µs "
             f"(ratio {r['ratio']:.1f}×), Drake+Clarabel {r['drake_clarabel_us']:.0f} µs; "

@@ -35,7 +35,9 @@ def stage_table(jobs: list[dict], mu: float | None) -> str:
     rows = []
     for c in jobs:
         t = plan("allegro_right", BOX, c, mu).timing_s
-        rows.append([t.get(s, 0.0) for s in STAGES] + [t["total"] - sum(t.get(s, 0.0) for s in STAGES), t["total"]])
+        rows.append(
+            [t.get(s, 0.0) for s in STAGES] + [t["total"] - sum(t.get(s, 0.0) for s in STAGES), t["total"]]
+        )
     med = 1e3 * np.median(np.array(rows), axis=0)
     label = "no friction" if mu is None else f"μ = {mu:g}"
     cells = " | ".join(f"{m:.2f}" for m in med)
