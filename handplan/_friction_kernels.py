@@ -588,7 +588,7 @@ def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lam0, warm, prm
 
 
 @_jit
-def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam):  # noqa: ANN001, ANN201
+def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001, ANN201
     """Maximize the radius r(ĝ) of the set K of totals −Σ f_i the cones can supply with ‖x‖ ≤ 1 and no moment.
 
     The cost at a direction is V(ĝ) = (m g)²/r(ĝ)² (homogeneity; no caps), so the attitude of least cost is
@@ -597,7 +597,8 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam):  # noqa: ANN001, ANN20
     r grows monotonically: r(c_new) ≥ ‖u‖/‖x‖ ≥ c·u/‖x‖ ≥ r(c). A fixed point is a KKT point of max ‖u‖ on K.
 
     Returns (status, v, iterations, converged): v = ‖x‖²/‖u‖² bounds V(g_out)/(m g)² from above (equal at a
-    fixed point). status is OPTIMAL after at least one solved step, else the first solve's status.
+    fixed point). status is OPTIMAL after at least one solved step, else the first solve's status. x_out
+    (n, d) receives x/‖u‖: contact-frame forces (units of m g) that hold the object at g_out, with cost v.
     """
     n, m, d = A3.shape
     mp = 1 + (m - d)  # one force row (along c) and the moment rows
@@ -691,6 +692,9 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam):  # noqa: ANN001, ANN20
             best_v = v
             for k in range(d):
                 g_out[k] = c[k]
+            for i in range(n):
+                for j in range(d):
+                    x_out[i, j] = x[i, j] / un
         if math.sqrt(step2) <= tol or stalled >= 3:  # a fixed point, or V no longer falls (rounding)
             converged = True
             break

@@ -96,6 +96,8 @@ PATTERN_DIRECTIONS = 8  # gradients sampled around the point per crease-search s
 PATTERN_MIN_STEP_RAD = 1e-7  # the crease search stops below this radius [rad]
 CREASE_COST_RTOL = 1e-10  # ... or when a step lowers the cost by less than this fraction (flat valleys) [-]
 FARTHEST_MAX_ITER = 300  # fixed-point steps per start of the farthest-point ascent (uncapped problems)
+ASCENT_SEEDS_SPHERE = 12  # spread starts of the ascent on the sphere (Fibonacci; every hemisphere holds one)
+ASCENT_SEEDS_CIRCLE = 8  # ... and on a circle (2D, two contacts in 3D)
 FARTHEST_STEP_TOL_RAD = 1e-10  # it has converged when a step turns ĝ by less than this [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
 
@@ -411,7 +413,8 @@ class FrictionSolution:
         cost: Σ‖f_i‖² [N²] (inf when infeasible).
         reason: why no forces exist (None when feasible).
         solver: which solver produced the answer: ``dual_newton``, ``clarabel``, or
-            ``clarabel (fallback: …)`` when the Newton method did not converge.
+            ``clarabel (fallback: …)`` when the Newton method did not converge; ``farthest_ascent`` for an
+            attitude optimum at the edge of the feasible attitudes, where only the ascent's forces exist.
         gravity_dir: (d,) unit gravity direction in O.
         mu: the friction coefficient.
         max_normal_force: (n,) caps [N], or None.
@@ -885,30 +888,31 @@ def optimal_attitude_friction(
     """The attitude minimizing Σ‖f_i‖² [N²] with push-only contacts inside Coulomb friction cones.
 
     The theorem's direction is optimal whenever its (min-norm) forces already lie inside the cones: the
-    friction cost is never below the frictionless one, which is never below (m g)²/n. Otherwise the cost
-    V(ĝ) of :func:`solve_contact_forces` is minimized over gravity directions: a Fibonacci grid on the
-    sphere (or a uniform grid on the circle in 2D and for two contacts in 3D, which can only be held with
-    gravity in the plane through the COM and both contacts) plus the theorem's direction and its antipode,
-    solved in one compiled call (each direction warm-started from the dual of its nearest neighbour), then a
-    local search from the best few distinct samples. Without caps V(ĝ) = (m g)²/r(ĝ)², r the radial function
-    of a convex set of supportable totals, and the local search is a monotone farthest-point ascent that
-    lands on creases (a contact's force reaching zero) exactly (docs/theory.md §8). With caps it is
-    Riemannian gradient descent (the gradient is the dual, ∂V/∂ĝ = −2 (m g)² λ_force) followed by gradient
-    sampling along creases.
+    friction cost is never below the frictionless one, which is never below (m g)²/n. Otherwise V(ĝ) of
+    :func:`solve_contact_forces` is minimized over gravity directions (docs/theory.md §8). Without caps
+    V(ĝ) = (m g)²/r(ĝ)², r the radial function of the convex set K of moment-free totals the cones supply,
+    and the search is a monotone farthest-point ascent on K from the theorem's direction, its antipode and
+    ASCENT_SEEDS_SPHERE spread directions (ASCENT_SEEDS_CIRCLE on the circle in 2D and for two contacts in
+    3D): it lands on creases (a contact's force reaching zero) exactly, and when none of the seeds' support
+    problems is feasible no attitude is (every open hemisphere holds a seed). With caps, or with
+    ``solver="clarabel"``, a Fibonacci grid (or a circle's) is solved in one compiled call, then
+    Riemannian gradient descent (the gradient is the dual, ∂V/∂ĝ = −2 (m g)² λ_force) and gradient
+    sampling along creases run from the best few distinct samples and the uncapped optimum.
 
     Args:
         grasp: contacts, outward unit normals, mass and gravity.
         mu: Coulomb friction coefficient ≥ 0.
         max_normal_force: optional cap on each normal force [N], scalar or (n,).
         solver: as for :func:`solve_contact_forces`.
-        grid_points: number of sampled directions (default 200 on the sphere, 120 on a circle).
+        grid_points: directions of the grid search (caps or Clarabel; default 200 on the sphere, 120 on a
+            circle).
         check_theorem: return the theorem's attitude at once when its forces fit the cones (default). With
             False the search runs regardless (used by tests to show it finds the same attitude).
 
     Returns:
         An :class:`~handplan.statics.AttitudeResult` with ``cost`` the friction cost, ``min_cost`` the
         theorem's (m g)²/n, ``mu`` and ``friction`` (the :class:`FrictionSolution` at the optimum) filled. If
-        no sampled attitude is feasible, ``friction.feasible`` is False with a reason and ``cost`` is inf.
+        no attitude is feasible, ``friction.feasible`` is False with a reason and ``cost`` is inf.
 
     Raises:
         GraspError: as for :func:`solve_contact_forces`, or grid_points < 4.
@@ -916,6 +920,8 @@ def optimal_attitude_friction(
     mu_ = _check_mu(mu)
     solver = _check_solver(solver)
     prob = _Problem.build(grasp, mu_, _check_caps(max_normal_force, grasp.n))
+    if grid_points is not None and (isinstance(grid_points, bool) or int(grid_points) < 4):
+        raise GraspError(f"grid_points must be an integer ≥ 4, got {grid_points!r}")
     circle = _search_circle(grasp)
     ev = _Evaluator(prob, solver)
     g_star = np.array(theorem_gravity_dir(grasp))
@@ -934,6 +940,13 @@ def optimal_attitude_friction(
             friction=sol,
         )
 
+    def infeasible(why: str) -> AttitudeResult:
+        sol_star = _solve(prob, g_star, solver)
+        reason = (
+            f"no attitude is feasible with mu = {mu_:g}: {why}; at the theorem's direction: {sol_star.reason}"
+        )
+        return result(g_star, dataclasses.replace(sol_star, reason=reason))
+
     # the theorem's direction and its antipode: the bound (m g)²/n attained there is the global optimum
     pair = np.stack([g_star, -g_star])
     pair_cost, pair_lam = ev.batch(pair, np.array([-1, -1], dtype=np.int64))
@@ -942,11 +955,31 @@ def optimal_attitude_friction(
             if pair_cost[k] <= grasp.min_cost * (1.0 + THEOREM_COST_RTOL):
                 return result(pair[k], _solve(prob, pair[k], solver, _warm(pair_lam[k], solver)))
 
-    if grid_points is None:
-        grid_points = GRID_POINTS_SPHERE if circle is None else GRID_POINTS_CIRCLE
-    if int(grid_points) < 4:
-        raise GraspError(f"grid_points must be an integer ≥ 4, got {grid_points!r}")
-    k = int(grid_points)
+    ascent = None if solver == "clarabel" else _ascent_search(ev, pair, circle)
+    if ascent is not None and ascent.g is None and not ascent.failed:
+        return infeasible(
+            f"the fingers' pushes within the cones give no net force without a net moment (certified along "
+            f"{ascent.seeds} directions that cover every half-{'sphere' if circle is None else 'circle'})"
+        )
+    if prob.caps is None and ascent is not None and ascent.g is not None:
+        sol = _solve(prob, ascent.g, solver)
+        if sol.feasible:
+            return result(ascent.g, sol)
+        if ascent.x is not None:
+            # The optimum is at the edge of the feasible attitudes (a corner of K where the cones allow one
+            # force solution only): the dual of a solve there is unbounded. The ascent's forces hold it.
+            held = _package(prob, ascent.g, _RawSolution("optimal", ascent.x, None, 0), "farthest_ascent")
+            if held.residual <= FEASIBLE_TOL * grasp.weight:
+                return result(ascent.g, held)
+
+    # the grid search: caps (V is not homogeneous), Clarabel, or an ascent that could not finish
+    k = (
+        int(grid_points)
+        if grid_points is not None
+        else GRID_POINTS_SPHERE
+        if circle is None
+        else GRID_POINTS_CIRCLE
+    )
     if circle is None:
         grid, parent = _sphere_grid(k)
     else:
@@ -954,17 +987,21 @@ def optimal_attitude_friction(
         grid = np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
         parent = np.arange(-1, k - 1, dtype=np.int64)
     grid_cost, grid_lam = ev.batch(np.ascontiguousarray(grid), parent)
-    G = np.concatenate([pair, grid])  # (2 + k, d)
-    costs = np.concatenate([pair_cost, grid_cost])
-    lams = np.concatenate([pair_lam, grid_lam])
+    G, costs, lams = (
+        np.concatenate([pair, grid]),
+        np.concatenate([pair_cost, grid_cost]),
+        np.concatenate([pair_lam, grid_lam]),
+    )
+    if ascent is not None and ascent.g is not None:  # the uncapped optimum: a start for the capped search
+        c_a, l_a = ev.batch(ascent.g[None, :], np.array([-1], dtype=np.int64))
+        G, costs, lams = (
+            np.concatenate([G, ascent.g[None, :]]),
+            np.concatenate([costs, c_a]),
+            np.concatenate([lams, l_a]),
+        )
     feasible = np.flatnonzero(np.isfinite(costs))
     if feasible.size == 0:
-        sol_star = _solve(prob, g_star, solver)
-        reason = (
-            f"no attitude is feasible with mu = {mu_:g}: none of {k} sampled gravity directions nor the "
-            f"theorem's can be held; at the theorem's direction: {sol_star.reason}"
-        )
-        return result(g_star, dataclasses.replace(sol_star, reason=reason))
+        return infeasible(f"none of {k} sampled gravity directions nor the theorem's can be held")
 
     order = feasible[np.argsort(costs[feasible], kind="stable")]
     chosen: list[int] = []
@@ -975,9 +1012,6 @@ def optimal_attitude_friction(
         if len(chosen) == REFINE_STARTS:
             break
     best_g, best_cost = G[chosen[0]], float(costs[chosen[0]])
-    if prob.caps is None and solver != "clarabel":
-        best_g, best_cost = _farthest_ascent(ev, G, costs, lams, chosen, circle, best_g, best_cost)
-        return _final(prob, solver, best_g, G[chosen[0]], result)
     for i in chosen:
         g_r, cost_r, _ = _refine(ev, G[i], float(costs[i]), _warm(lams[i], solver), circle)
         if cost_r < best_cost:
@@ -1020,52 +1054,69 @@ def _final(
     return result(best_g, sol)
 
 
-def _farthest_ascent(
-    ev: _Evaluator,
-    G: Array,
-    costs: Array,
-    lams: Array,
-    chosen: list[int],
-    circle: tuple[Array, Array] | None,
-    best_g: Array,
-    best_cost: float,
-) -> tuple[Array, float]:
-    """From each chosen sample, the farthest-point ascent of the kernels (V = (m g)²/r(ĝ)², see theory.md §8).
+@dataclass(frozen=True)
+class _Ascent:
+    g: Array | None  # the best direction found, None when no seed's support problem was feasible
+    cost: float  # its cost [N²] (an upper bound until solved cold), inf when g is None
+    x: Array | None  # (n, d) contact-frame forces [units of m g] that hold the object at g with that cost
+    failed: bool  # some seed's Newton solve failed (then "no g" proves nothing)
+    seeds: int
+
+
+def _ascent_seeds(d: int, circle: tuple[Array, Array] | None) -> Array:
+    """Spread directions such that every open hemisphere (half-circle) holds one."""
+    if circle is None:
+        return _fibonacci_sphere(ASCENT_SEEDS_SPHERE)
+    th = 2.0 * math.pi * (np.arange(ASCENT_SEEDS_CIRCLE) + 0.5) / ASCENT_SEEDS_CIRCLE
+    return np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
+
+
+def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | None) -> _Ascent:
+    """The farthest-point ascent of the kernels from ±ĝ* and the spread seeds (no caps: V = (m g)²/r²).
 
     Without caps V is homogeneous: V(ĝ) = (m g)²/r(ĝ)², r the radius of the convex set K of moment-free totals
     the cones supply with ‖x‖ ≤ 1. Maximizing c·u over K for c = the current ĝ and stepping to the maximizer's
     direction raises r monotonically and stops at a KKT point, corners of K (creases of V, where a contact's
-    force reaches zero) included, in tens of ~2 µs steps. A start that does not converge (none seen) is
-    finished by the descent of :func:`_refine`.
+    force reaching zero) included, in tens of ~2 µs steps. A seed c need not be a feasible attitude: its
+    support problem is feasible whenever K has a point u with c·u > 0, so if K ≠ {0} some seed of every
+    hemisphere-covering set starts. A start that does not converge is finished by :func:`_refine`.
     """
     K = ev._K  # noqa: SLF001 - the evaluator's kernels
     prob = ev.prob
     d = prob.grasp.dim
-    for i in chosen:
-        g_out = np.empty(d)
-        lam = np.zeros(1 + prob.wdim - d)
+    seeds = np.concatenate([pair, _ascent_seeds(d, circle)])
+    best_g: Array | None = None
+    best_x: Array | None = None
+    best_cost = math.inf
+    failed = False
+    g_out = np.empty(d)
+    lam = np.zeros(1 + prob.wdim - d)
+    x_out = np.empty((prob.grasp.n, d))
+    for c in seeds:
         st, v, _, converged = K.farthest(
             prob.A3,
             prob.mu,
-            np.ascontiguousarray(G[i]),
+            np.ascontiguousarray(c),
             FARTHEST_MAX_ITER,
             FARTHEST_STEP_TOL_RAD,
             _PARAMS,
             g_out,
             lam,
+            x_out,
         )
-        if st != K.OPTIMAL:  # no moment-free total along this sample (e.g. a contact line through the COM)
-            g_r, cost_r, _ = _refine(ev, G[i], float(costs[i]), _warm(lams[i], "auto"), circle)
-        else:
-            g_r, cost_r = _retract(g_out, circle), v * ev.W2
-            if not converged:
-                ev.lam = None
-                c0, lam0 = ev.cost(g_r)
-                if math.isfinite(c0):
-                    g_r, cost_r, _ = _refine(ev, g_r, c0, lam0, circle)
+        if st != K.OPTIMAL:
+            failed |= st != K.INFEASIBLE
+            continue
+        g_r, cost_r, x_r = _retract(g_out, circle), v * ev.W2, x_out.copy()
+        if not converged:
+            ev.lam = None
+            c0, lam0 = ev.cost(g_r)
+            if math.isfinite(c0):
+                g_r, cost_r, _ = _refine(ev, g_r, c0, lam0, circle)
+                x_r = None
         if cost_r < best_cost:
-            best_g, best_cost = g_r, cost_r
-    return best_g, best_cost
+            best_g, best_cost, best_x = g_r, cost_r, x_r
+    return _Ascent(best_g, best_cost, best_x, failed, len(seeds))
 
 
 def _warm(lam: Array, solver: str) -> Array | None:

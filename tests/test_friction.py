@@ -150,11 +150,20 @@ def test_dual_newton_agrees_with_clarabel_and_cvxpy(seed, n, mu, gx, gy, gz, cap
     ours = solve_contact_forces(grasp, g, mu, caps)
     ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
     cvx = _cvxpy_solve(grasp, g, mu, caps)
-    assert ours.feasible == ref.feasible == (cvx is not None)
+    W = grasp.weight
+    if not ours.feasible == ref.feasible == (cvx is not None):
+        # Only at the edge of feasibility (e.g. μ ≈ 1e-7 on a grasp that needs friction), where holding
+        # would take ~1e5+ weights: interior-point answers there are not solutions (their residual shows
+        # it) and our certificate excludes forces below 1e6 weights.
+        assert not ours.feasible, "dual Newton found forces the references call infeasible"
+        for f in [ref.forces if ref.feasible else None, cvx]:
+            if f is not None:
+                residual = float(np.linalg.norm(equilibrium_residual(grasp, g, f)))
+                assert np.abs(f).max() >= 1e4 * W or residual >= 1e-6 * W
+        return
     if not ours.feasible:
         return
     assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
-    W = grasp.weight
     # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
     assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
     assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
@@ -317,13 +326,7 @@ def test_attitude_search_beats_a_dense_grid_of_attitudes(seed: int) -> None:
     assert_physical(grasp, res.gravity_dir, res.friction)
     ref = solve_contact_forces(grasp, res.gravity_dir, mu, solver="clarabel")
     assert res.cost == pytest.approx(ref.cost, rel=1e-6)
-    k = 1500
-    i = np.arange(k) + 0.5
-    z = 1.0 - 2.0 * i / k
-    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
-    rho = np.sqrt(1.0 - z * z)
-    dense = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
-    best = min(solve_contact_forces(grasp, g, mu).cost for g in dense)
+    best = min(solve_contact_forces(grasp, g, mu).cost for g in _fibonacci(1500))
     assert np.isfinite(best)
     assert res.cost <= best * (1 + 1e-9)
 
@@ -376,6 +379,50 @@ def test_capped_search_agrees_with_the_uncapped_ascent_when_caps_are_loose(seed:
         assert tight.cost <= s.cost * (1 + 1e-7)
 
 
+@pytest.mark.parametrize(("seed", "n"), [(1010, 4), (1270, 3), (1330, 3)])
+def test_a_sliver_of_feasible_attitudes_is_found(seed: int, n: int) -> None:
+    """With μ = 0.2 these grasps hold the object only within a few degrees of attitude: none of 200
+    spread directions can hold it, yet the search finds the best attitude of the sliver."""
+    mu = 0.2
+    grasp = random_grasp(seed, n)
+    assert not any(solve_contact_forces(grasp, g, mu).feasible for g in _fibonacci(200))
+    res = optimal_attitude_friction(grasp, mu)
+    assert res.friction.feasible
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    costs = [solve_contact_forces(grasp, g, mu).cost for g in _fibonacci(5000)]
+    assert np.isfinite(costs).sum() >= 1  # the sliver is real
+    assert res.cost <= min(costs) * (1 + 1e-9)
+
+
+def test_optimum_on_the_edge_of_the_feasible_attitudes() -> None:
+    """2D, two contacts, μ = 0.1: only a 57° arc of attitudes can be held, and V is least at its end.
+
+    There the cones allow a single force solution (the dual of the force problem is unbounded, so a solve
+    at exactly that direction does not converge); the result carries the ascent's forces, which hold it.
+    """
+    grasp = random_grasp(5384, 2, dim=2)
+    mu = 0.1
+    res = optimal_attitude_friction(grasp, mu)
+    assert res.friction.feasible
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    th = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
+    costs = np.array([solve_contact_forces(grasp, [np.cos(t), np.sin(t)], mu).cost for t in th])
+    assert 500 <= np.isfinite(costs).sum() <= 700  # the arc: ~57° of 360°
+    assert res.cost <= costs.min() * (1 + 1e-9)
+    a = math.atan2(res.gravity_dir[1], res.gravity_dir[0])
+    side = [solve_contact_forces(grasp, [math.cos(a + s), math.sin(a + s)], mu) for s in (-1e-3, 1e-3)]
+    assert sum(s.feasible for s in side) == 1  # at the edge: one side cannot be held
+    assert all(s.cost > res.cost for s in side if s.feasible)
+
+
+def _fibonacci(k: int) -> np.ndarray:
+    i = np.arange(k) + 0.5
+    z = 1.0 - 2.0 * i / k
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    rho = np.sqrt(1.0 - z * z)
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+
+
 def test_two_contact_search_stays_on_the_feasible_circle() -> None:
     grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
     res = optimal_attitude_friction(grasp, 0.7)
@@ -401,7 +448,11 @@ def test_no_feasible_attitude_is_a_result() -> None:
     res = optimal_attitude_friction(grasp, 0.0)
     assert not res.friction.feasible
     assert "no attitude is feasible" in res.friction.reason
+    assert "certified" in res.friction.reason
     assert math.isinf(res.cost)
+    # certified, not sampled: no direction of the feasible circle (y = 0) holds it either
+    for th in np.linspace(0, 2 * np.pi, 360, endpoint=False):
+        assert not solve_contact_forces(grasp, [np.cos(th), 0.0, np.sin(th)], 0.0).feasible
 
 
 # ------------------------------------------------------------------------------------------ bad input
