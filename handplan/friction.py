@@ -98,6 +98,10 @@ CREASE_COST_RTOL = 1e-10  # ... or when a step lowers the cost by less than this
 FARTHEST_MAX_ITER = 300  # fixed-point steps per start of the farthest-point ascent (uncapped problems)
 ASCENT_SEEDS_SPHERE = 12  # spread starts of the ascent on the sphere (Fibonacci; every hemisphere holds one)
 ASCENT_SEEDS_CIRCLE = 8  # ... and on a circle (2D, two contacts in 3D)
+ASCENT_SCOUT_STEPS = 8  # every seed's first steps; then only the best few continue
+ASCENT_KEEP = 3  # seeds run to convergence: the best distinct ones after scouting
+ASCENT_KEEP_RATIO = 1.5  # ... whose cost after scouting is within this factor of the best's [-]
+ASCENT_SEPARATION_RAD = 0.05  # two scouted directions closer than this are one (the worse is dropped) [rad]
 FARTHEST_STEP_TOL_RAD = 1e-10  # it has converged when a step turns ĝ by less than this [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
 
@@ -1079,35 +1083,59 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
     direction raises r monotonically and stops at a KKT point, corners of K (creases of V, where a contact's
     force reaching zero) included, in tens of ~2 µs steps. A seed c need not be a feasible attitude: its
     support problem is feasible whenever K has a point u with c·u > 0, so if K ≠ {0} some seed of every
-    hemisphere-covering set starts. A start that does not converge is finished by :func:`_refine`.
+    hemisphere-covering set starts. Every seed takes ASCENT_SCOUT_STEPS steps; the best ASCENT_KEEP distinct
+    ones within ASCENT_KEEP_RATIO of the best cost then run to convergence (local maxima far behind converge
+    slowest, ~200 steps, and are dropped); a start that does not converge is finished by :func:`_refine`.
     """
     K = ev._K  # noqa: SLF001 - the evaluator's kernels
     prob = ev.prob
     d = prob.grasp.dim
     seeds = np.concatenate([pair, _ascent_seeds(d, circle)])
-    best_g: Array | None = None
-    best_x: Array | None = None
-    best_cost = math.inf
     failed = False
-    g_out = np.empty(d)
     lam = np.zeros(1 + prob.wdim - d)
-    x_out = np.empty((prob.grasp.n, d))
-    for c in seeds:
+
+    def run(c: Array, steps: int) -> tuple[int, float, bool, Array, Array]:
+        g_out = np.empty(d)
+        x_out = np.empty((prob.grasp.n, d))
         st, v, _, converged = K.farthest(
             prob.A3,
             prob.mu,
             np.ascontiguousarray(c),
-            FARTHEST_MAX_ITER,
+            steps,
             FARTHEST_STEP_TOL_RAD,
             _PARAMS,
             g_out,
             lam,
             x_out,
         )
+        return st, v, converged, g_out, x_out
+
+    scouted = []
+    for c in seeds:
+        st, v, converged, g_out, x_out = run(c, ASCENT_SCOUT_STEPS)
         if st != K.OPTIMAL:
             failed |= st != K.INFEASIBLE
             continue
-        g_r, cost_r, x_r = _retract(g_out, circle), v * ev.W2, x_out.copy()
+        scouted.append((v, converged, _retract(g_out, circle), x_out))
+    scouted.sort(key=lambda t: t[0])
+    kept: list[tuple[float, bool, Array, Array]] = []
+    cos_sep = math.cos(ASCENT_SEPARATION_RAD)
+    for item in scouted:
+        if item[0] > ASCENT_KEEP_RATIO * scouted[0][0]:
+            break  # far behind the best after scouting: not worth converging
+        if all(float(item[2] @ k[2]) < cos_sep for k in kept):
+            kept.append(item)
+        if len(kept) == ASCENT_KEEP:
+            break
+    best_g: Array | None = None
+    best_x: Array | None = None
+    best_cost = math.inf
+    for v, converged, g_r, x_r in kept:
+        if not converged:
+            st, v2, converged, g_out, x_out = run(g_r, FARTHEST_MAX_ITER)
+            if st == K.OPTIMAL and v2 <= v:
+                v, g_r, x_r = v2, _retract(g_out, circle), x_out
+        cost_r: float = v * ev.W2
         if not converged:
             ev.lam = None
             c0, lam0 = ev.cost(g_r)
