@@ -30,9 +30,9 @@ from handplan.batch import BatchJob, local_pool, run_batch, warm_local_pool  # n
 from handplan.jobs import job_from_dict  # noqa: E402
 
 SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
-FULL_JOBS = 240
+FULL_JOBS = 960  # ~5 s of work per worker: long enough that start and tail effects stay small
 SMOKE_JOBS = 40
-CHEAP_JOBS_FACTOR = 4  # the closed-form-only run has this many times more jobs (they are ~30x cheaper)
+CHEAP_JOBS_FACTOR = 1  # the closed-form-only run has this many times the jobs of the mixed one
 CUBE_M = 0.06  # cube edge [m]
 CUBE_MASS_KG = 0.1
 FRICTION_MU = 1.0
@@ -43,7 +43,7 @@ def make_jobs(n: int, friction_every: int = 0) -> list[BatchJob]:
     """n real jobs, alternating TriFinger and Allegro, each with slightly different contacts.
 
     Every ``friction_every``-th pair of jobs has friction (μ = FRICTION_MU: the attitude search with
-    friction cones, ~30x the cost of the closed form); 0 means none.
+    friction cones, ~0.5 ms more than the closed form); 0 means none.
     """
     h = CUBE_M / 2
     entries = []
