@@ -18,7 +18,9 @@ reported on its own row. The target is 2 workers ≥ 1.8× the throughput of 1 w
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -30,7 +32,8 @@ from handplan.batch import BatchJob, local_pool, run_batch, warm_local_pool  # n
 from handplan.jobs import job_from_dict  # noqa: E402
 
 SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
-FULL_JOBS = 960  # ~5 s of work per worker: long enough that start and tail effects stay small
+FULL_JOBS = 960  # ~10 s of work for one worker: long enough that start and tail effects stay small
+ROUNDS = 4  # alternating 1-worker / 2-worker rounds the jobs are split into
 SMOKE_JOBS = 40
 CHEAP_JOBS_FACTOR = 1  # the closed-form-only run has this many times the jobs of the mixed one
 CUBE_M = 0.06  # cube edge [m]
@@ -75,21 +78,47 @@ def warm_jobs() -> list:
     return [e.job for e in make_jobs(4, friction_every=MIXED_FRICTION_EVERY)]
 
 
-def bench_local(jobs: list[BatchJob], workers: int, folder: Path, tag: str) -> dict:
+def _start(workers: int) -> tuple[cf.ProcessPoolExecutor, float]:
+    """A local pool whose workers have built their models, and the seconds that took."""
     t0 = time.perf_counter()
     pool = local_pool(workers, warm_jobs=warm_jobs())
+    warm_local_pool(pool, workers)
+    return pool, time.perf_counter() - t0
+
+
+def bench_local(jobs: list[BatchJob], folder: Path, tag: str, rounds: int) -> dict:
+    """1 and 2 warm workers on the same jobs, in alternating rounds (1, 2, then 2, 1, ...).
+
+    The machine's speed drifts over tens of seconds (a shared VM); alternating short rounds exposes both
+    worker counts to the same drift, and the ratio is the median of the rounds' ratios.
+    """
+    pools: dict[int, cf.ProcessPoolExecutor] = {}
+    startup: dict[int, float] = {}
+    rates: dict[int, list[float]] = {1: [], 2: []}
     try:
-        warm_local_pool(pool, workers)
-        startup = time.perf_counter() - t0
-        out = folder / f"{tag}-local{workers}.jsonl"  # a fresh file per run: nothing is resumed
-        summary = run_batch(jobs, out, workers=workers, pool=pool, progress=False)
+        for w in (1, 2):
+            pools[w], startup[w] = _start(w)
+        size = -(-len(jobs) // rounds)
+        for r in range(rounds):
+            part = jobs[r * size : (r + 1) * size]
+            for w in (1, 2) if r % 2 == 0 else (2, 1):
+                out = folder / f"{tag}-local{w}-{r}.jsonl"  # a fresh file per run: nothing is resumed
+                summary = run_batch(part, out, workers=w, pool=pools[w], progress=False)
+                if summary.planned != len(part) or summary.written != len(part):
+                    raise AssertionError(
+                        f"{w} worker(s) planned {summary.planned} and wrote {summary.written} of {len(part)}"
+                    )
+                rates[w].append(summary.grasps_per_s)
     finally:
-        pool.shutdown(wait=True)
-    if summary.planned != len(jobs) or summary.written != len(jobs):
-        raise AssertionError(
-            f"{workers} worker(s) planned {summary.planned} and wrote {summary.written} of {len(jobs)}"
-        )
-    return {"startup_s": startup, "gps": summary.grasps_per_s, "summary": summary}
+        for pool in pools.values():
+            pool.shutdown(wait=True)
+    ratios = [b / a for a, b in zip(rates[1], rates[2], strict=True)]
+    return {
+        "startup_s": startup,
+        "gps": {w: statistics.median(v) for w, v in rates.items()},
+        "ratio": statistics.median(ratios),
+        "ratios": ratios,
+    }
 
 
 def bench_dask(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
@@ -107,12 +136,14 @@ def bench_dask(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
     return {"startup_s": startup, "gps": summary.grasps_per_s, "summary": summary}
 
 
-def speedup_row(name: str, one: dict, two: dict, n: int) -> dict:
+def speedup_row(name: str, res: dict, n: int, rounds: int) -> dict:
+    spread = f"{min(res['ratios']):.2f}–{max(res['ratios']):.2f}" if rounds > 1 else ""
     return {
-        "benchmark": f"batch grasps/s, 2 local workers vs 1, {name} (warm, {n} jobs, {os.cpu_count()} cores)",
-        "ours": two["gps"],
-        "baseline": one["gps"],
-        "ratio": two["gps"] / one["gps"] if one["gps"] else float("nan"),
+        "benchmark": f"batch grasps/s, 2 local workers vs 1, {name} (warm, {n} jobs in {rounds} alternating rounds"
+        f"{', ratios ' + spread if spread else ''}, {os.cpu_count()} cores)",
+        "ours": res["gps"][2],
+        "baseline": res["gps"][1],
+        "ratio": res["ratio"],
         "target": SPEEDUP_TARGET,
     }
 
@@ -120,35 +151,33 @@ def speedup_row(name: str, one: dict, two: dict, n: int) -> dict:
 def run(smoke: bool) -> list[dict]:
     """Rows {benchmark, ours, baseline, ratio, target}: 2 workers vs 1 (warm), start-up, Dask vs local."""
     n = SMOKE_JOBS if smoke else FULL_JOBS
+    rounds = 1 if smoke else ROUNDS
     mixed = make_jobs(n, friction_every=MIXED_FRICTION_EVERY)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        one = bench_local(mixed, 1, folder, "mixed")
-        two = bench_local(mixed, 2, folder, "mixed")
-        rows.append(speedup_row("half with friction", one, two, n))
+        res = bench_local(mixed, folder, "mixed", rounds)
+        rows.append(speedup_row("half with friction", res, n, rounds))
         rows.append(
             {
                 "benchmark": "batch start-up: spawn + imports + hand models [s], 2 workers vs 1",
-                "ours": two["startup_s"],
-                "baseline": one["startup_s"],
-                "ratio": two["startup_s"] / one["startup_s"],
+                "ours": res["startup_s"][2],
+                "baseline": res["startup_s"][1],
+                "ratio": res["startup_s"][2] / res["startup_s"][1],
                 "target": None,
             }
         )
-        print(f"statuses (2 workers, mixed): {two['summary'].counts}", file=sys.stderr)
         if not smoke:
             cheap = make_jobs(CHEAP_JOBS_FACTOR * n)
-            one_c = bench_local(cheap, 1, folder, "cheap")
-            two_c = bench_local(cheap, 2, folder, "cheap")
-            rows.append(speedup_row("closed form only (~4 ms jobs)", one_c, two_c, len(cheap)))
+            res_c = bench_local(cheap, folder, "cheap", rounds)
+            rows.append(speedup_row("closed form only (~4 ms jobs)", res_c, len(cheap), rounds))
             dask = bench_dask(mixed, 2, folder)
             rows.append(
                 {
                     "benchmark": "batch grasps/s, Dask LocalCluster 2 workers vs local pool 2 (warm, mixed)",
                     "ours": dask["gps"],
-                    "baseline": two["gps"],
-                    "ratio": dask["gps"] / two["gps"] if two["gps"] else float("nan"),
+                    "baseline": res["gps"][2],
+                    "ratio": dask["gps"] / res["gps"][2] if res["gps"][2] else float("nan"),
                     "target": None,
                 }
             )
