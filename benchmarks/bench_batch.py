@@ -33,7 +33,7 @@ from handplan.jobs import job_from_dict  # noqa: E402
 
 SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
 FULL_JOBS = 960  # ~10 s of work for one worker: long enough that start and tail effects stay small
-ROUNDS = 4  # alternating 1-worker / 2-worker rounds the jobs are split into
+ROUNDS = 8  # alternating 1-worker / 2-worker rounds the jobs are split into
 SMOKE_JOBS = 40
 CHEAP_JOBS_FACTOR = 1  # the closed-form-only run has this many times the jobs of the mixed one
 CUBE_M = 0.06  # cube edge [m]

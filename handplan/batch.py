@@ -11,7 +11,7 @@ duplicate id) gets an *error record*: the same shape, a result with status ``inv
 and ``"error": "job"``. One bad job never stops the batch.
 
 Nothing is lost: workers return results, and the parent process alone appends them, one complete line
-per job, flushed and fsync'd. Re-running the same command after a kill (SIGINT, SIGTERM or SIGKILL)
+per job, flushed and fsync'd as each task's results arrive. Re-running the same command after a kill (SIGINT, SIGTERM or SIGKILL)
 plans only the jobs without a line; a torn last line left by a kill mid-write is cut off first.
 SIGINT/SIGTERM stop the submission, write what finishes within a grace period and exit with 130/143.
 
@@ -307,7 +307,7 @@ def read_results(path: str | Path) -> dict[str, dict[str, Any]]:
 
 
 class _ResultsFile:
-    """The single writer: an append-only results file, locked, torn tail cut, every line fsync'd."""
+    """The single writer: an append-only results file, locked, torn tail cut, every append fsync'd."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
@@ -780,7 +780,7 @@ def _stop_on_signals(stop: list[int]) -> Iterator[None]:
 
 def _plan_queue(
     queue: deque[BatchJob],
-    write: Callable[[bytes, str], None],
+    write: Callable[[list[tuple[bytes, str]]], None],
     internal: dict[str, str],
     stop: list[int],
     *,
@@ -819,19 +819,22 @@ def _plan_queue(
                 k = _chunk_size(len(queue), eng.slots, job_s / timed if timed else None)
                 eng.submit([queue.popleft() for _ in range(min(k, len(queue)))])
             broken: list[BatchJob] = []
+            lines: list[tuple[bytes, str]] = []
             for entry, outcome in eng.wait(POLL_S):
                 if isinstance(outcome, _Outcome):
                     planned += 1
                     job_s += outcome.seconds
                     timed += 1
                     if outcome.line is not None:
-                        write(outcome.line, outcome.status or INVALID)
+                        lines.append((outcome.line, outcome.status or INVALID))
                     else:
                         internal[entry.key] = outcome.internal_error or "unknown error"
                 elif eng.restart_needed(outcome):
                     broken.append(entry)
                 else:
                     internal[entry.key] = f"{type(outcome).__name__}: {outcome}"
+            if lines:  # the results that came back together: one write and one fsync
+                write(lines)
             if broken:  # a worker died: its pool is gone; retry what was in flight on a new one
                 lost = [*broken, *eng.restart()]
                 print(
@@ -909,11 +912,11 @@ def run_batch(
             already = len(entries) - len(todo)
             bar = _Progress(len(entries), already, progress, progress_interval_s, stream)
 
-            def write(line: bytes, status: str) -> None:
+            def write(lines: list[tuple[bytes, str]]) -> None:
                 nonlocal written
-                writer.append(line)
-                written += 1
-                counts[status] += 1
+                writer.append(b"".join(line for line, _ in lines))
+                written += len(lines)
+                counts.update(status for _, status in lines)
                 bar.update(counts)
 
             # Error records need no worker.
@@ -922,7 +925,7 @@ def run_batch(
                 if stop:
                     break
                 if e.error is not None:
-                    write(_record_line(e.key, e.source, PlanResult.invalid(e.error), ERROR_JOB), INVALID)
+                    write([(_record_line(e.key, e.source, PlanResult.invalid(e.error), ERROR_JOB), INVALID)])
                 else:
                     queue.append(e)
             t_plan = t_end = time.perf_counter()
