@@ -11,8 +11,9 @@ duplicate id) gets an *error record*: the same shape, a result with status ``inv
 and ``"error": "job"``. One bad job never stops the batch.
 
 Nothing is lost: workers return results, and the parent process alone appends them, one complete line
-per job, flushed and fsync'd as each task's results arrive. Re-running the same command after a kill (SIGINT, SIGTERM or SIGKILL)
-plans only the jobs without a line; a torn last line left by a kill mid-write is cut off first.
+per job, flushed and fsync'd as each task's results arrive. Re-running the same command after a kill
+(SIGINT, SIGTERM or SIGKILL) plans only the jobs without a line; a torn last line left by a kill mid-write
+is cut off first.
 SIGINT/SIGTERM stop the submission, write what finishes within a grace period and exit with 130/143.
 
 An *internal* error (an unexpected exception in the planner, i.e. a bug, or a worker process that died

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import GraspError
 from handplan.statics import (
     EQUILIBRIUM_TOL,
@@ -145,12 +146,6 @@ def _params() -> Array:
 
 _PARAMS = _params()
 _NO_CAPS = np.zeros(0)
-
-
-def _readonly(a: ArrayLike) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 # ------------------------------------------------------------------------------------------ validation

@@ -52,6 +52,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import GraspError, HandError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -190,12 +191,6 @@ def _pose_tuple(X: ArrayLike | None) -> tuple[tuple[float, ...], ...]:
     if M.shape != (4, 4):
         raise GraspError(f"a pose must be a 4x4 matrix, got shape {M.shape}")
     return tuple(tuple(map(float, row)) for row in M)
-
-
-def _readonly(a: ArrayLike) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,7 @@ from typing import Any, ClassVar
 import numpy as np
 import trimesh
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import ObjectError
 
 __all__ = [
@@ -97,12 +98,6 @@ def _vector3(value: Any, what: str) -> np.ndarray:
         raise ObjectError(f"{what} must be a list of 3 finite numbers [x, y, z] in metres, got {value!r}")
     v.flags.writeable = False
     return v
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.flags.writeable = False
-    return a
 
 
 def _points(p: Any, what: str = "point") -> tuple[np.ndarray, bool]:

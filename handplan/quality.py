@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import GraspError
 from handplan.friction import (
     CLARABEL_MAX_ITER,
@@ -49,12 +50,6 @@ FORCE_CLOSURE_TOL = 1e-9  # ε above this (in units of a unit normal force) coun
 QHULL_OPTIONS = (None, "Qt Q12", "QJ")  # tried in turn; "QJ" joggles the points by ~1e-11 (relative)
 
 Array = NDArray[np.float64]
-
-
-def _readonly(a: ArrayLike) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True)

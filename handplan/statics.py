@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import GraspError
 
 __all__ = [
@@ -58,12 +59,6 @@ EQUILIBRIUM_TOL = 1e-9  # relative moment about a two-contact line that still co
 COLLINEAR_SCREEN = 1e-6  # e₂/tr² above this is certainly not collinear; below, the exact test decides [-]
 
 Array = NDArray[np.float64]
-
-
-def _readonly(a: ArrayLike) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 def _cross2(a: Array, b: Array) -> Array:

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from handplan._arrays import readonly as _readonly
 from handplan.errors import GraspError, HandError
 from handplan.statics import DEFAULT_GRAVITY
 
@@ -39,12 +40,6 @@ Array = NDArray[np.float64]
 
 ROOT_JOINT_NAME = "root_joint"  # Pinocchio's name of the added free-flyer
 BASE_DOFS = 6  # free-flyer velocity dimension (linear, angular)
-
-
-def _readonly(a: ArrayLike) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True)
