@@ -106,13 +106,7 @@ def build(p, nrm, rank_deficient):  # noqa: ANN001, ANN201
                 A3[i, 4, j] = (p[i, 2] * R[i, 0, j] - p[i, 0] * R[i, 2, j]) / length
                 A3[i, 5, j] = (p[i, 0] * R[i, 1, j] - p[i, 1] * R[i, 0, j]) / length
     M = np.zeros((m, m))
-    for i in range(n):
-        for a in range(m):
-            for c in range(m):
-                s = 0.0
-                for j in range(d):
-                    s += A3[i, a, j] * A3[i, c, j]
-                M[a, c] += s
+    _gram(A3, M)
     y = np.zeros(m)
     if rank_deficient:
         # Aᵀy = 0 ⇔ y_f + (y_τ × p_i)/L = 0 at both contacts: y_τ ∥ u = p_1 − p_0, y_f = −(u × p_0)/L.
@@ -131,13 +125,7 @@ def build(p, nrm, rank_deficient):  # noqa: ANN001, ANN201
     if not _cholesky(M, L, m, 0.0):
         Minv[:, :] = np.nan
         return R, A3, Minv, y, length
-    e = np.zeros(m)
-    col = np.zeros(m)
-    for c in range(m):
-        e[:] = 0.0
-        e[c] = 1.0
-        _chol_solve(L, e, col, m)
-        Minv[:, c] = col
+    _chol_inverse(L, Minv, m)
     if rank_deficient:
         for a in range(m):
             for c in range(m):
@@ -176,6 +164,32 @@ def _chol_solve(L, rhs, out, m):  # noqa: ANN001, ANN202
         for k in range(i + 1, m):
             t -= L[k, i] * out[k]
         out[i] = t / L[i, i]
+
+
+@_jit
+def _gram(A3, M):  # noqa: ANN001, ANN202
+    """M = Σ_i A_i A_iᵀ = A Aᵀ (m, m), in place, from the blocks A3 (n, m, d)."""
+    n, m, d = A3.shape
+    M[:, :] = 0.0
+    for i in range(n):
+        for a in range(m):
+            for c in range(m):
+                s = 0.0
+                for j in range(d):
+                    s += A3[i, a, j] * A3[i, c, j]
+                M[a, c] += s
+
+
+@_jit
+def _chol_inverse(L, out, m):  # noqa: ANN001, ANN202
+    """Write (L Lᵀ)⁻¹ into out, column by column."""
+    e = np.zeros(m)
+    col = np.zeros(m)
+    for c in range(m):
+        e[:] = 0.0
+        e[c] = 1.0
+        _chol_solve(L, e, col, m)
+        out[:, c] = col
 
 
 # ------------------------------------------------------------------------------------------ projection
@@ -610,8 +624,6 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
     M = np.empty((mp, mp))
     L = np.zeros((mp, mp))
     Minv = np.empty((mp, mp))
-    e = np.empty(mp)
-    col = np.empty(mp)
     b = np.zeros(mp)
     b[0] = -1.0
     x = np.empty((n, d))
@@ -633,14 +645,7 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
                 for k in range(d):
                     s += c[k] * A3[i, k, j]
                 A3p[i, 0, j] = s
-        M[:, :] = 0.0
-        for i in range(n):
-            for a in range(mp):
-                for cc in range(mp):
-                    s = 0.0
-                    for j in range(d):
-                        s += A3p[i, a, j] * A3p[i, cc, j]
-                    M[a, cc] += s
+        _gram(A3p, M)
         if not _cholesky(M, L, mp, 0.0):
             break
         dmax = 0.0
@@ -650,11 +655,7 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
             pmin = min(pmin, L[a, a] * L[a, a])
         if pmin <= 1e-12 * dmax:  # no moment-free total force along c (e.g. a contact line through the COM)
             break
-        for cc in range(mp):
-            e[:] = 0.0
-            e[cc] = 1.0
-            _chol_solve(L, e, col, mp)
-            Minv[:, cc] = col
+        _chol_inverse(L, Minv, mp)
         warm = it > 1
         st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, lam, warm, prm, x, lam_t)
         if st == FAILED and warm:
