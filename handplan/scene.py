@@ -3,9 +3,10 @@
 :func:`build_scene` draws a :class:`~handplan.results.PlanResult` into a ``meshcat.Visualizer``:
 
 * the hand at its planned configuration ``q`` with its URDF root at ``base_X_W``, loaded with
-  Pinocchio's ``MeshcatVisualizer`` (which sends the URDF's STL/DAE/OBJ meshes), each link coloured by
-  the torque use |τ|/limit of the joint moving it (its parent joint) from green (0) through yellow (0.5)
-  to red (≥ 1); links no joint moves, or whose joint has no limit, are grey;
+  Pinocchio's ``MeshcatVisualizer`` (which sends the URDF's STL/OBJ meshes; DAE meshes are sent as STL
+  converted once with trimesh, since the viewer keeps a DAE's own materials), each link coloured by the
+  torque use |τ|/limit of the joint moving it (its parent joint) from green (0) through yellow (0.5) to
+  red (≥ 1); links no joint moves, or whose joint has no limit, are grey;
 * the object at ``X_WO``, semi-transparent so the arrows inside it show;
 * a black dot at each contact point;
 * each contact force as an arrow from the contact point along f (the force the finger applies on the
@@ -34,6 +35,7 @@ import base64
 import colorsys
 import html as html_lib
 import math
+import os
 import re
 import subprocess
 import sys
@@ -278,7 +280,9 @@ def _draw_hand(vis: Any, result: PlanResult) -> tuple[dict[str, float | None], d
         link_usage[g.name] = u
         link_joint[g.name] = joint
         g.meshColor = np.array([*usage_color(u), 1.0])
-        g.overrideMaterial = True  # so DAE meshes take the colour too
+        g.overrideMaterial = True
+        if str(g.meshPath).lower().endswith(".dae"):
+            g.meshPath = _as_stl(g.meshPath)  # meshcat draws a DAE with its own materials, an STL with ours
     q = pin.neutral(model)
     for name, value in result.q.items():
         if model.existJointName(name):
@@ -293,6 +297,37 @@ def _draw_hand(vis: Any, result: PlanResult) -> tuple[dict[str, float | None], d
     viz.display(q)
     vis[NODES["hand"]].set_transform(_as_pose(result.base_X_W, "base_X_W"))
     return link_usage, link_joint
+
+
+def _as_stl(path: str) -> str:
+    """The DAE mesh at ``path`` as a binary STL in a cache folder (its path), or ``path`` if it cannot be read.
+
+    meshcat's viewer renders a DAE file with the materials inside it and ignores the one sent with it, so a
+    DAE link (Panda, UR5) could not show its torque colour. trimesh (with pycollada) reads the DAE, scene
+    transforms and units applied; the STL is written once per source file and modification time.
+    """
+    import hashlib
+    import tempfile
+
+    src = Path(path)
+    try:
+        stamp = f"{src.resolve()}:{src.stat().st_mtime_ns}".encode()
+    except OSError:
+        return path
+    out = Path(tempfile.gettempdir()) / "handplan-meshes" / f"{hashlib.sha1(stamp).hexdigest()}.stl"
+    if out.is_file():
+        return str(out)
+    try:
+        import trimesh
+
+        mesh = trimesh.load(str(src), force="mesh")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_suffix(f".{os.getpid()}.tmp")
+        mesh.export(str(tmp), file_type="stl")
+        tmp.replace(out)  # atomic: concurrent scenes never read a half-written file
+    except Exception:  # noqa: BLE001 - any unreadable DAE keeps its own (uncoloured) rendering
+        return path
+    return str(out)
 
 
 def _ground(vis: Any) -> None:

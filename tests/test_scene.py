@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viewer_results import allegro_box_result
+from viewer_results import allegro_box_result, panda_pinch_result
 
 from handplan.results import write_result
 from handplan.scene import (
@@ -167,6 +167,51 @@ def test_links_are_coloured_by_their_joints_torque_use(result, scene):
     r1, g1, _ = usage_color(1.0)
     assert g0 > 2 * r0 and r1 > 2 * g1  # green at rest, red at the limit
     assert usage_color(3.0) == usage_color(1.0) and usage_color(float("inf")) == usage_color(None)
+
+
+def test_dae_links_are_drawn_as_their_meshes_and_coloured_too():
+    """The Panda's visual meshes are DAE files, which meshcat would draw in their own colours.
+
+    Each is sent as an STL of the same shape, with the torque-use colour of its joint. Its bounds match the
+    link's separate collision mesh (a hull) to 1 cm; a unit or axis error would be off by far more.
+    """
+    import io
+
+    import pinocchio as pin
+    import trimesh
+
+    from handplan.scene import _package_dirs
+
+    result = panda_pinch_result()
+    page, info = scene_page(result)
+    nodes = _by_path(scene_commands(page))
+    use = result.torque_usage
+    urdf = str(result.hand_urdf)
+    model = pin.buildModelFromUrdf(urdf)
+    dirs = _package_dirs(result)
+    collision = {
+        g.name.rsplit("_", 1)[0]: g.meshPath
+        for g in pin.buildGeomFromUrdf(
+            model, urdf, pin.GeometryType.COLLISION, package_dirs=dirs
+        ).geometryObjects
+    }
+    visual = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs).geometryObjects
+    dae = [g for g in visual if str(g.meshPath).lower().endswith(".dae")]
+    assert len(dae) >= 8  # link0..link7, hand, fingers
+    compared = 0
+    for g in dae:
+        cmd = nodes[f"{PREFIX}{NODES['hand']}/visuals/{g.name}"]["set_object"]
+        geom = _geometry(cmd)
+        assert geom["type"] in ("_meshfile", "_meshfile_geometry") and geom["format"] == "stl", g.name
+        rgb = [(_material(cmd)["color"] >> s & 0xFF) / 255 for s in (16, 8, 0)]
+        assert rgb == pytest.approx(usage_color(use.get(info.link_joint[g.name])), abs=1 / 255 + 1e-9), g.name
+        raw = geom["data"]
+        drawn = trimesh.load(io.BytesIO(bytes(getattr(raw, "data", raw))), file_type="stl")  # msgpack Ext
+        other = collision.get(g.name.rsplit("_", 1)[0])
+        if other is not None and Path(other).suffix.lower() in (".stl", ".obj"):
+            np.testing.assert_allclose(drawn.bounds, trimesh.load(other).bounds, atol=1e-2, err_msg=g.name)
+            compared += 1
+    assert compared >= 8
 
 
 def test_force_scale_is_round_and_bounds_the_longest_arrow():

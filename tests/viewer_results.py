@@ -17,3 +17,12 @@ def allegro_box_result(mu: float | None = None) -> PlanResult:
     result = plan("allegro_right", BOX, CONTACTS, mu=mu)
     assert result.ok, f"the viewer tests' job no longer plans: {result.status}: {result.reason}"
     return result
+
+
+@functools.cache
+def panda_pinch_result() -> PlanResult:
+    """The Panda's gripper pinching a 4 × 4 × 10 cm box (its visual meshes are DAE files)."""
+    box = {"shape": "box", "size": [0.04, 0.04, 0.10], "mass": 0.3}
+    result = plan("panda", box, {"left": [0.0, -0.02, 0.02], "right": [0.0, 0.02, 0.02]}, mu=0.8)
+    assert result.ok, f"the viewer tests' Panda job no longer plans: {result.status}: {result.reason}"
+    return result
