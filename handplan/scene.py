@@ -46,6 +46,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from handplan.errors import HandError, JobError
 from handplan.results import PlanResult, read_result
@@ -161,7 +162,7 @@ def _frame_y_along(d: np.ndarray, origin: np.ndarray) -> np.ndarray:
     return X
 
 
-def _translation(p: Sequence[float]) -> np.ndarray:
+def _translation(p: ArrayLike) -> np.ndarray:
     X = np.eye(4)
     X[:3, 3] = p
     return X
@@ -225,16 +226,15 @@ def _object_geometry(spec: Mapping[str, Any]) -> tuple[Any, np.ndarray, float]:
     """Meshcat geometry of the object, its pose in O, and its bounding radius [m]."""
     import meshcat.geometry as mg
 
-    from handplan.objects import object_from_dict
+    from handplan.objects import Box, Cylinder, Sphere, object_from_dict
 
     shape = object_from_dict(spec)
-    kind = spec.get("shape")
     X_OG = np.eye(4)
-    if kind == "box":
+    if isinstance(shape, Box):
         geom = mg.Box(list(shape.size))
-    elif kind == "sphere":
+    elif isinstance(shape, Sphere):
         geom = mg.Sphere(shape.radius)
-    elif kind == "cylinder":
+    elif isinstance(shape, Cylinder):
         geom = mg.Cylinder(shape.length, shape.radius)
         X_OG[:3, :3] = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]  # three.js y → O's z axis
     else:
@@ -491,7 +491,7 @@ def build_scene(
         link_joint=link_joint,
         cones=cones,
         nodes=nodes,
-        target_W=tuple(float(x) for x in target),
+        target_W=(float(target[0]), float(target[1]), float(target[2])),
     )
 
 
@@ -669,7 +669,7 @@ def _run_loopback_server() -> None:
     from meshcat.servers import zmqserver as zs
 
     class _LoopbackApp(tornado.web.Application):
-        def listen(self, port: int, address: str = LOOPBACK, **kwargs: Any) -> Any:  # noqa: D102
+        def listen(self, port: int, address: str | None = LOOPBACK, **kwargs: Any) -> Any:  # noqa: D102
             return super().listen(port, address=LOOPBACK, **kwargs)
 
     class _LoopbackBridge(zs.ZMQWebSocketBridge):
@@ -740,6 +740,9 @@ class LiveScene:
 def _read_line(proc: subprocess.Popen, deadline: float, log: Any = None) -> str:
     import select
 
+    out = proc.stdout
+    if out is None:
+        raise RuntimeError("the meshcat server was started without a stdout pipe")
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             err = ""
@@ -747,9 +750,9 @@ def _read_line(proc: subprocess.Popen, deadline: float, log: Any = None) -> str:
                 log.seek(0)
                 err = log.read().decode(errors="replace")[-2000:]
             raise RuntimeError(f"the meshcat server exited with code {proc.returncode}: {err.strip()}")
-        ready, _, _ = select.select([proc.stdout], [], [], 0.1)
+        ready, _, _ = select.select([out], [], [], 0.1)
         if ready:
-            return proc.stdout.readline().decode().strip()
+            return out.readline().decode().strip()
     raise RuntimeError(f"the meshcat server printed no URL within {SERVER_START_TIMEOUT} s")
 
 
