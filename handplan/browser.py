@@ -347,20 +347,25 @@ def render_page(
             stderr=subprocess.PIPE,
             start_new_session=True,
         )
+        stderr = proc.stderr
+        assert stderr is not None  # stderr=subprocess.PIPE
         ws = None
         try:
             ws_url, deadline, err = None, time.monotonic() + START_TIMEOUT_S, b""
             while ws_url is None:
                 if proc.poll() is not None or time.monotonic() > deadline:
                     raise RuntimeError(f"Chromium did not start: {err.decode(errors='replace')[-2000:]}")
-                ready, _, _ = select.select([proc.stderr], [], [], 0.2)
+                ready, _, _ = select.select([stderr], [], [], 0.2)
                 if ready:
-                    line = proc.stderr.readline()
+                    line = stderr.readline()
                     err += line
                     m = _DEVTOOLS_RE.search(line.decode(errors="replace"))
                     if m:
                         ws_url = m.group(1)
-            port = int(re.match(r"ws://[^:]+:(\d+)/", ws_url).group(1))
+            port_m = re.match(r"ws://[^:]+:(\d+)/", ws_url)
+            if port_m is None:
+                raise RuntimeError(f"Chromium reported a DevTools address without a port: {ws_url}")
+            port = int(port_m.group(1))
             ws = _WebSocket(_page_ws_url(port, START_TIMEOUT_S), timeout_s)
             dt = _DevTools(ws)
             for domain in ("Runtime", "Log", "Page"):
@@ -392,7 +397,7 @@ def render_page(
             if ws is not None:
                 ws.close()
             _stop_group(proc)
-            proc.stderr.close()
+            stderr.close()
 
 
 def screenshot(

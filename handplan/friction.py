@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -119,6 +120,11 @@ def _kernels() -> Any:
 
         _KERNELS = _friction_kernels
     return _KERNELS
+
+
+def _drake(module: str) -> Any:
+    """Import ``pydrake.<module>`` untyped: its stubs type numpy arguments more narrowly than it accepts."""
+    return importlib.import_module(f"pydrake.{module}")
 
 
 def _params() -> Array:
@@ -346,7 +352,9 @@ def _certificate_reason(g: Grasp, mu: float, capped: bool, y: Array) -> str:
 
 def _clarabel(prob: _Problem, b: Array) -> _RawSolution:
     """The reference solve: Drake MathematicalProgram + Clarabel, in object-frame forces (units of m g)."""
-    from pydrake.solvers import ClarabelSolver, MathematicalProgram, SolutionResult, SolverOptions
+    solvers = _drake("solvers")
+    ClarabelSolver, MathematicalProgram = solvers.ClarabelSolver, solvers.MathematicalProgram
+    SolutionResult, SolverOptions = solvers.SolutionResult, solvers.SolverOptions
 
     g = prob.grasp
     n, d = g.n, g.dim
@@ -378,7 +386,7 @@ def _clarabel(prob: _Problem, b: Array) -> _RawSolution:
     result = ClarabelSolver().Solve(prog, None, options)
     status = result.get_solution_result()
     if result.is_success():
-        fO = result.GetSolution(f).reshape(n, d)
+        fO = result.GetSolution(f).reshape((n, d))
         x = np.einsum("nji,nj->ni", prob.R, fO)
         return _RawSolution("optimal", x, None, -1)
     if status in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded):
@@ -485,7 +493,9 @@ def _package(prob: _Problem, g: Array, raw: _RawSolution, solver: str) -> Fricti
     f = np.einsum("nij,nj->ni", prob.R, x)  # (n, d) in O
     fn = x[:, 0]
     ft_norm = np.linalg.norm(x[:, 1:], axis=1)
-    ft = f + fn[:, None] * grasp.normals
+    normals = grasp.normals
+    assert normals is not None  # _Problem checked them
+    ft = f + fn[:, None] * normals
     denom = prob.mu * fn
     use = np.divide(ft_norm, denom, out=np.zeros(n), where=denom > 0.0)
     w = prob.A @ raw.x.ravel()  # [force; moment/L] in units of m g
@@ -1083,6 +1093,7 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
     slowest, ~200 steps, and are dropped); a start that does not converge is finished by :func:`_refine`.
     """
     K = ev._K  # noqa: SLF001 - the evaluator's kernels
+    assert K is not None, "the ascent runs on the kernels, never for solver='clarabel'"
     prob = ev.prob
     d = prob.grasp.dim
     seeds = np.concatenate([pair, _ascent_seeds(d, circle)])
@@ -1125,6 +1136,7 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
     best_g: Array | None = None
     best_x: Array | None = None
     best_cost = math.inf
+    x_r: Array | None  # None once _refine has moved g_r away from the ascent's forces
     for v, converged, g_r, x_r in kept:
         if not converged:
             st, v2, converged, g_out, x_out = run(g_r, FARTHEST_MAX_ITER)

@@ -175,7 +175,7 @@ def plan(
             return PlanResult(
                 status=FRICTION_INFEASIBLE,
                 reason=why,
-                gravity_dir_O=attitude.gravity_dir,
+                gravity_dir_O=attitude.gravity_dir.tolist(),
                 timing_s=timing,
                 **base,
             )

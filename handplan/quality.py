@@ -38,6 +38,7 @@ from handplan.friction import (
     _check_caps,
     _check_mu,
     _contact_frames,
+    _drake,
     _Problem,
     solve_contact_forces,
 )
@@ -231,7 +232,12 @@ def weight_margin(
     Returns:
         A :class:`WeightMargin`.
     """
-    from pydrake.solvers import ClarabelSolver, MathematicalProgram, SolverOptions
+    solvers = _drake("solvers")
+    ClarabelSolver, MathematicalProgram, SolverOptions = (
+        solvers.ClarabelSolver,
+        solvers.MathematicalProgram,
+        solvers.SolverOptions,
+    )
 
     mu_ = _check_mu(mu)
     caps = _check_caps(max_normal_force, grasp.n)
@@ -270,7 +276,7 @@ def weight_margin(
     t_star = float(res.GetSolution(t))
     W_max = 1.0 / t_star  # [N]
     m_max = W_max / grasp.gravity
-    xs = res.GetSolution(x).reshape(n, d) * W_max  # [N] at the largest weight
+    xs = res.GetSolution(x).reshape((n, d)) * W_max  # [N] at the largest weight
     f = np.einsum("nij,nj->ni", prob.R, xs)
     limiting = tuple(int(i) for i in np.flatnonzero(xs[:, 0] >= caps * (1.0 - LIMITING_RTOL)))
     return WeightMargin(

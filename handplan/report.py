@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from handplan.results import PlanResult
 from handplan.statics import DEFAULT_GRAVITY, contact_force_cost_batch, paper_angles
@@ -102,7 +103,7 @@ def attitude_cost_map(
     return CostMap(th, ph, V, (mass * DEFAULT_GRAVITY) ** 2 / n)
 
 
-def contact_table(result: PlanResult) -> list[dict[str, float | str]]:
+def contact_table(result: PlanResult) -> list[dict[str, Any]]:
     """Per contact: the force in O and its normal / tangential parts [N] and the friction it needs.
 
     ``f_n`` = f·(−n) is the push into the object (n the outward normal), ``f_t`` = |f − (f·n) n|,
@@ -118,7 +119,7 @@ def contact_table(result: PlanResult) -> list[dict[str, float | str]]:
         np.asarray(result.normals_O, dtype=float) if len(result.normals_O) else np.full_like(f_O, np.nan)
     )
     fingers = list(result.fingers) or [f"contact {i}" for i in range(len(f_O))]
-    rows: list[dict[str, float | str]] = []
+    rows: list[dict[str, Any]] = []
     for name, f, nrm in zip(fingers, f_O, normals, strict=False):
         fn = float(-(f @ nrm))
         ft = float(np.linalg.norm(f + fn * nrm))
@@ -156,12 +157,13 @@ def _img(b64: str, alt: str, ident: str) -> str:
 
 
 def _map_plot(result: PlanResult, cmap_: CostMap) -> str:
+    from matplotlib.colors import Normalize
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=MAP_FIGSIZE)
     ax = fig.add_subplot()
-    marks = []
-    for label, g, style in (
+    marks: list[tuple[str, dict[str, float], dict[str, Any]]] = []  # label, paper angles, scatter style
+    attitudes: tuple[tuple[str, list[float], dict[str, Any]], ...] = (
         (
             "theorem optimum",
             result.theorem_gravity_dir_O,
@@ -172,7 +174,8 @@ def _map_plot(result: PlanResult, cmap_: CostMap) -> str:
             result.gravity_dir_O,
             dict(marker="o", s=90, facecolors="none", edgecolors="red", linewidths=2),
         ),
-    ):
+    )
+    for label, g, style in attitudes:
         if len(g):
             marks.append((label, paper_angles(g), style))
     if len(result.theorem_gravity_dir_O):
@@ -202,7 +205,7 @@ def _map_plot(result: PlanResult, cmap_: CostMap) -> str:
             origin="lower",
             aspect="auto",
             cmap="viridis",
-            extent=[-180, 180, 0, 180],
+            extent=(-180, 180, 0, 180),
             interpolation="nearest",
         )
         fig.colorbar(im, ax=ax, label="V = Σ|f|² [N²]")
@@ -210,13 +213,15 @@ def _map_plot(result: PlanResult, cmap_: CostMap) -> str:
         if finite.any() and finite.mean() < 0.05:
             # two contacts: only a great circle of attitudes is balanced; draw it thick enough to see
             i, j = np.nonzero(finite)
+            norm = im.norm
+            assert isinstance(norm, Normalize)  # imshow's default norm
             ax.scatter(
                 np.degrees(cmap_.azimuth[j]),
                 np.degrees(cmap_.polar[i]),
                 c=cmap_.V[i, j],
                 s=6,
                 cmap="viridis",
-                norm=im.norm,
+                norm=norm,
             )
         for label, a, style in marks:
             ax.scatter([math.degrees(a["theta"])], [math.degrees(a["phi"])], label=label, zorder=3, **style)
@@ -269,7 +274,7 @@ def _fmt(x: Any, digits: int = 4) -> str:
     return html.escape(str(x))
 
 
-def _vec(v: Sequence[float], digits: int = 4) -> str:
+def _vec(v: Sequence[float] | NDArray[np.float64], digits: int = 4) -> str:
     return "[" + ", ".join(_fmt(float(x), digits) for x in v) + "]" if len(v) else "—"
 
 
@@ -425,9 +430,9 @@ def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any]
         from handplan.scene import scene_page
 
         try:
-            page, info = page if page is not None else scene_page(result)
+            page_html, info = page if page is not None else scene_page(result)
             force_scale = info.force_scale
-            srcdoc = html.escape(page, quote=True)
+            srcdoc = html.escape(page_html, quote=True)
             scene_part = (
                 f'<section id="scene"><h2>Scene</h2><iframe title="3D scene" height="{SCENE_IFRAME_HEIGHT}" '
                 f'srcdoc="{srcdoc}"></iframe><p class=note>Drag to orbit, scroll to zoom. Arrows: '

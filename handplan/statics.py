@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -128,6 +128,16 @@ class Grasp:
     second_moment: Array = field(init=False, repr=False)  # (3, 3) in 3D, (1, 1) in 2D [m²]
     rank_deficient: bool = field(init=False, repr=False)  # two contacts in 3D: the contact line is free
     degenerate: bool = field(init=False, repr=False)  # the contact centroid is at the COM
+
+    if TYPE_CHECKING:  # pragma: no cover
+        # The constructor takes anything array-like; __post_init__ stores validated read-only arrays.
+        def __init__(
+            self,
+            contacts: ArrayLike,
+            normals: ArrayLike | None = None,
+            mass: float = 1.0,
+            gravity: float = DEFAULT_GRAVITY,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         p = _as_points("contacts", self.contacts)
@@ -712,7 +722,8 @@ def min_norm_forces_batch(
             mu = np.einsum("bij,bj->bi", np.linalg.pinv(safe), t)
         else:
             safe = np.where(ok[:, None, None], J, np.eye(3))
-            mu = np.linalg.solve(safe, t[..., None])[..., 0]
+            # asarray only narrows the type: solve's result is float64 already, so nothing is copied
+            mu = np.asarray(np.linalg.solve(safe, t[..., None])[..., 0], dtype=float)
         f = F[:, None, :] / n + _cross(mu[:, None, :], q)
     f[~ok] = np.nan
     return f

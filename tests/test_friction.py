@@ -34,7 +34,9 @@ def assert_physical(grasp: Grasp, g, sol, caps=None) -> None:
     assert (fn >= -1e-9 * W).all()
     ft = sol.forces + fn[:, None] * grasp.normals
     np.testing.assert_allclose(ft, sol.tangential_forces, atol=1e-12 * W)
-    assert (np.linalg.norm(ft, axis=1) <= sol.mu * fn + MU_CONE_TOL * W).all()
+    # a conic solver's accuracy is relative to the forces, which can be hundreds of weights near infeasibility
+    scale = max(W, float(np.abs(sol.forces).max()))
+    assert (np.linalg.norm(ft, axis=1) <= sol.mu * fn + MU_CONE_TOL * scale).all()
     if caps is not None:
         assert (fn <= np.asarray(caps) + 1e-9 * W).all()
     assert sol.cost == pytest.approx(float((sol.forces**2).sum()), rel=1e-12)
