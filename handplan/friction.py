@@ -103,6 +103,11 @@ ASCENT_SEEDS_CIRCLE = 8  # ... and on a circle (2D, two contacts in 3D)
 ASCENT_SCOUT_STEPS = 8  # every seed's first steps; then only the best few continue
 ASCENT_KEEP = 3  # seeds run to convergence: the best distinct ones after scouting
 ASCENT_KEEP_RATIO = 1.5  # ... whose cost after scouting is within this factor of the best's [-]
+CAP_RING_RADII_RAD = (0.01, 0.04, 0.1, 0.2)  # with caps: rings of starts around the uncapped optimum [rad]
+CAP_RING_POINTS = 8  # directions per ring
+POLISH_INIT_STEP_RAD = 0.03  # with caps: the first simplex of the final Nelder–Mead polish [rad]
+POLISH_XTOL_RAD = 1e-8  # ... stops when the simplex is this small [rad]
+POLISH_MAX_EVALS = 300  # ... or after this many solves
 ASCENT_SEPARATION_RAD = 0.05  # two scouted directions closer than this are one (the worse is dropped) [rad]
 FARTHEST_STEP_TOL_RAD = 1e-10  # it has converged when a step turns ĝ by less than this [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
@@ -791,8 +796,8 @@ def _refine(
     alpha = REFINE_INIT_STEP_RAD / max(float(np.linalg.norm(grad)), 1e-300)
     for _ in range(REFINE_MAX_ITER):
         gn2 = float(grad @ grad)
-        if gn2 == 0.0:
-            break
+        if gn2 == 0.0 or not math.isfinite(gn2) or not math.isfinite(alpha):
+            break  # a finite-difference gradient next to infeasible directions can be inf or NaN
         while True:
             g_t = _retract(g - alpha * grad, circle)
             cost_t, lam_t = ev.cost(g_t)
@@ -980,6 +985,12 @@ def optimal_attitude_friction(
             held = _package(prob, ascent.g, _RawSolution("optimal", ascent.x, None, 0), "farthest_ascent")
             if held.residual <= FEASIBLE_TOL * grasp.weight:
                 return result(ascent.g, held)
+    if prob.caps is not None and ascent is not None and ascent.g is not None:
+        # Caps only remove force systems, so V_capped ≥ V_uncapped ≥ the uncapped optimum everywhere: where
+        # the uncapped optimum's forces respect the caps, it is the capped optimum too.
+        sol = _solve(prob, ascent.g, solver)
+        if sol.feasible and sol.cost <= ascent.cost * (1.0 + THEOREM_COST_RTOL):
+            return result(ascent.g, sol)
 
     # the grid search: caps (V is not homogeneous), Clarabel, or an ascent that could not finish
     k = (
@@ -1001,13 +1012,12 @@ def optimal_attitude_friction(
         np.concatenate([pair_cost, grid_cost]),
         np.concatenate([pair_lam, grid_lam]),
     )
-    if ascent is not None and ascent.g is not None:  # the uncapped optimum: a start for the capped search
-        c_a, l_a = ev.batch(ascent.g[None, :], np.array([-1], dtype=np.int64))
-        G, costs, lams = (
-            np.concatenate([G, ascent.g[None, :]]),
-            np.concatenate([costs, c_a]),
-            np.concatenate([lams, l_a]),
-        )
+    if ascent is not None and ascent.g is not None:
+        # The uncapped optimum and rings around it: a binding cap usually moves the optimum by a few degrees,
+        # often less than the grid's spacing, and may make the uncapped optimum itself infeasible.
+        near = _rings(ascent.g, circle)
+        c_a, l_a = ev.batch(near, np.full(len(near), -1, dtype=np.int64))
+        G, costs, lams = np.concatenate([G, near]), np.concatenate([costs, c_a]), np.concatenate([lams, l_a])
     feasible = np.flatnonzero(np.isfinite(costs))
     if feasible.size == 0:
         return infeasible(f"none of {k} sampled gravity directions nor the theorem's can be held")
@@ -1040,7 +1050,73 @@ def optimal_attitude_friction(
         )
         if cost_p < best_cost:
             best_g, best_cost = g_p, cost_p
+    if prob.caps is not None:
+        best_g, best_cost = _simplex_polish(ev, best_g, best_cost, circle)
     return _final(prob, solver, best_g, G[chosen[0]], result)
+
+
+def _simplex_polish(
+    ev: _Evaluator, g: Array, cost: float, circle: tuple[Array, Array] | None
+) -> tuple[Array, float]:
+    """Nelder–Mead on the tangent plane (line) at g, from where the gradient-based searches stopped.
+
+    Where caps, cones and lift-offs meet, V has corners at which those searches stop short (seen: 0.2 %
+    above a point 2° away); a simplex needs no gradient. POLISH_MAX_EVALS solves at most (~10 ms).
+    """
+    from scipy.optimize import minimize
+
+    if circle is None:
+        a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        t1 = a - (a @ g) * g
+        t1 /= np.linalg.norm(t1)
+        T = np.stack([t1, np.cross(g, t1)])
+    else:
+        e1, e2 = circle
+        T = (-(g @ e2) * e1 + (g @ e1) * e2)[None, :]
+
+    def direction(z: Array) -> Array:
+        return _retract(g + z @ T, circle)
+
+    def f(z: Array) -> float:
+        ev.lam = None
+        return ev.cost(direction(z))[0]
+
+    k = T.shape[0]
+    simplex = np.vstack([np.zeros(k), POLISH_INIT_STEP_RAD * np.eye(k)])
+    r = minimize(
+        f,
+        np.zeros(k),
+        method="Nelder-Mead",
+        options={
+            "initial_simplex": simplex,
+            "xatol": POLISH_XTOL_RAD,
+            "fatol": REFINE_COST_RTOL * cost,
+            "maxfev": POLISH_MAX_EVALS,
+        },
+    )
+    if math.isfinite(r.fun) and r.fun < cost:
+        return direction(r.x), float(r.fun)
+    return g, cost
+
+
+def _rings(g: Array, circle: tuple[Array, Array] | None) -> Array:
+    """The direction g and rings of CAP_RING_RADII_RAD around it (CAP_RING_POINTS each; ± on a circle)."""
+    out = [g]
+    if circle is None:
+        a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        t1 = a - (a @ g) * g
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(g, t1)
+        ang = 2.0 * math.pi * np.arange(CAP_RING_POINTS) / CAP_RING_POINTS
+        for r in CAP_RING_RADII_RAD:
+            ring = math.cos(r) * g + math.sin(r) * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
+            out.extend(ring)
+    else:
+        e1, e2 = circle
+        t = -(g @ e2) * e1 + (g @ e1) * e2
+        for r in CAP_RING_RADII_RAD:
+            out.extend([math.cos(r) * g + math.sin(r) * t, math.cos(r) * g - math.sin(r) * t])
+    return np.ascontiguousarray(np.array(out))
 
 
 def _final(

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from handplan.errors import GraspError
-from handplan.friction import optimal_attitude_friction, solve_contact_forces
+from handplan.friction import FEASIBLE_TOL, optimal_attitude_friction, solve_contact_forces
 from handplan.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
 
 MU_CONE_TOL = 1e-9  # relative slack allowed on cone constraints
@@ -26,19 +26,25 @@ def random_grasp(seed: int, n: int, dim: int = 3) -> Grasp:
 
 
 def assert_physical(grasp: Grasp, g, sol, caps=None) -> None:
-    """Equilibrium holds and every force is push-only, inside its cone and below its cap."""
+    """Equilibrium holds and every force is push-only, inside its cone and below its cap.
+
+    The dual Newton solver's answers hold to 1e-8 m g (equilibrium) and 1e-9 (cones); an interior-point
+    (Clarabel) answer is accepted by the package at FEASIBLE_TOL = 1e-7 m g, and is checked at that.
+    """
     W = grasp.weight
-    assert np.linalg.norm(equilibrium_residual(grasp, g, sol.forces)) <= 1e-8 * W
+    clarabel = "clarabel" in sol.solver
+    tol_eq, tol_cone = (FEASIBLE_TOL, FEASIBLE_TOL) if clarabel else (1e-8, MU_CONE_TOL)
+    assert np.linalg.norm(equilibrium_residual(grasp, g, sol.forces)) <= tol_eq * W
     fn = -np.einsum("ij,ij->i", sol.forces, grasp.normals)
     np.testing.assert_allclose(fn, sol.normal_forces, atol=1e-12 * W)
-    assert (fn >= -1e-9 * W).all()
+    assert (fn >= -tol_cone * W).all()
     ft = sol.forces + fn[:, None] * grasp.normals
     np.testing.assert_allclose(ft, sol.tangential_forces, atol=1e-12 * W)
     # a conic solver's accuracy is relative to the forces, which can be hundreds of weights near infeasibility
     scale = max(W, float(np.abs(sol.forces).max()))
-    assert (np.linalg.norm(ft, axis=1) <= sol.mu * fn + MU_CONE_TOL * scale).all()
+    assert (np.linalg.norm(ft, axis=1) <= sol.mu * fn + tol_cone * scale).all()
     if caps is not None:
-        assert (fn <= np.asarray(caps) + 1e-9 * W).all()
+        assert (fn <= np.asarray(caps) + tol_cone * W).all()
     assert sol.cost == pytest.approx(float((sol.forces**2).sum()), rel=1e-12)
 
 
@@ -360,9 +366,9 @@ def test_thumb_against_two_fingers_rests_the_object_on_the_two(seed: int) -> Non
 
 @pytest.mark.parametrize("seed", [1, 4, 9, 16])
 def test_capped_search_agrees_with_the_uncapped_ascent_when_caps_are_loose(seed: int) -> None:
-    """Two independent searches: with caps (grid + descent + gradient sampling along creases) and without
-    (the farthest-point ascent, V = (m g)²/r²). Caps of 10⁴ weights never bind, so the optima coincide;
-    and with caps that bind the capped optimum costs no less and still beats sampled attitudes."""
+    """Caps of 10⁴ weights never bind, so the optimum is the uncapped one (caps only remove force systems).
+    With caps that bind (grid + descent + gradient sampling along creases) the capped optimum costs no
+    less and still beats sampled attitudes."""
     n, mu = 3 + seed % 2, [0.4, 0.8][seed % 2]
     grasp = random_grasp(seed, n)
     free = optimal_attitude_friction(grasp, mu, check_theorem=False)
@@ -370,15 +376,38 @@ def test_capped_search_agrees_with_the_uncapped_ascent_when_caps_are_loose(seed:
     assert free.friction.feasible and loose.friction.feasible
     assert free.cost <= loose.cost * (1 + 1e-9)  # the ascent is never the worse of the two
     assert loose.cost == pytest.approx(free.cost, rel=1e-5)
-    cap = 1.05 * float(free.friction.normal_forces.max())  # just above the free optimum's largest push
+    # cap the hardest-pushing finger just below its push at the free optimum: the shortcut cannot apply
+    fn = free.friction.normal_forces
+    cap = np.full(n, 1e4 * grasp.weight)
+    cap[int(np.argmax(fn))] = 0.97 * float(fn.max())
+    assert not solve_contact_forces(grasp, free.gravity_dir, mu, max_normal_force=cap).cost <= free.cost
     tight = optimal_attitude_friction(grasp, mu, max_normal_force=cap)
     assert tight.friction.feasible
-    assert_physical(grasp, tight.gravity_dir, tight.friction, caps=[cap] * n)
-    assert tight.cost >= free.cost * (1 - 1e-9)
+    assert_physical(grasp, tight.gravity_dir, tight.friction, caps=cap)
+    assert tight.cost > free.cost * (1 + 1e-9)  # the binding cap costs something
     rng = np.random.default_rng(seed)
     for g in rng.normal(size=(200, 3)):
         s = solve_contact_forces(grasp, g, mu, max_normal_force=cap)
         assert tight.cost <= s.cost * (1 + 1e-7)
+
+
+@pytest.mark.timeout(60)
+def test_capped_search_next_to_infeasible_attitudes_ends_at_the_best() -> None:
+    """A cap at 97 % of one finger's push at the free optimum: the capped optimum lies next to attitudes
+    that cannot be held, where a finite-difference gradient is inf or NaN (this once looped forever).
+    The search ends, and no direction of a 1500-point grid is cheaper."""
+    grasp = random_grasp(7009, 3)
+    mu = 0.5
+    free = optimal_attitude_friction(grasp, mu, check_theorem=False)
+    fn = free.friction.normal_forces
+    cap = np.full(3, 1e4 * grasp.weight)
+    cap[int(np.argmax(fn))] = 0.97 * float(fn.max())
+    res = optimal_attitude_friction(grasp, mu, max_normal_force=cap)
+    assert res.friction.feasible
+    assert_physical(grasp, res.gravity_dir, res.friction, caps=cap)
+    assert res.cost > free.cost
+    best = min(solve_contact_forces(grasp, g, mu, max_normal_force=cap).cost for g in _fibonacci(1500))
+    assert res.cost <= best * (1 + 1e-7)
 
 
 @pytest.mark.parametrize(("seed", "n"), [(1010, 4), (1270, 3), (1330, 3)])
