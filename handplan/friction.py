@@ -779,6 +779,14 @@ def _tangent_gradient(g: Array, grad: Array, circle: tuple[Array, Array] | None)
     return (grad @ t) * t
 
 
+def _tangent_basis(g: Array) -> tuple[Array, Array]:
+    """Two unit vectors that, with the unit vector g, make a right-handed orthonormal frame."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = a - (a @ g) * g
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(g, t1)
+
+
 def _retract(g: Array, circle: tuple[Array, Array] | None) -> Array:
     if circle is not None:
         e1, e2 = circle
@@ -855,10 +863,8 @@ def _crease_search(
             break
         grads = [_tangent_gradient(g, ev.gradient(g, lam0), circle)]
         if circle is None:
-            a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-            t1 = a - (a @ g) * g
-            t1 /= np.linalg.norm(t1)
-            dirs = np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * np.cross(g, t1)
+            t1, t2 = _tangent_basis(g)
+            dirs = np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2
         else:
             e1, e2 = circle
             t = -(g @ e2) * e1 + (g @ e1) * e2
@@ -1066,10 +1072,7 @@ def _simplex_polish(
     from scipy.optimize import minimize
 
     if circle is None:
-        a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        t1 = a - (a @ g) * g
-        t1 /= np.linalg.norm(t1)
-        T = np.stack([t1, np.cross(g, t1)])
+        T = np.stack(_tangent_basis(g))
     else:
         e1, e2 = circle
         T = (-(g @ e2) * e1 + (g @ e1) * e2)[None, :]
@@ -1103,10 +1106,7 @@ def _rings(g: Array, circle: tuple[Array, Array] | None) -> Array:
     """The direction g and rings of CAP_RING_RADII_RAD around it (CAP_RING_POINTS each; ± on a circle)."""
     out = [g]
     if circle is None:
-        a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        t1 = a - (a @ g) * g
-        t1 /= np.linalg.norm(t1)
-        t2 = np.cross(g, t1)
+        t1, t2 = _tangent_basis(g)
         ang = 2.0 * math.pi * np.arange(CAP_RING_POINTS) / CAP_RING_POINTS
         for r in CAP_RING_RADII_RAD:
             ring = math.cos(r) * g + math.sin(r) * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
