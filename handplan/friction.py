@@ -108,6 +108,7 @@ CAP_RING_POINTS = 8  # directions per ring
 POLISH_INIT_STEP_RAD = 0.03  # with caps: the first simplex of the final Nelder–Mead polish [rad]
 POLISH_XTOL_RAD = 1e-8  # ... stops when the simplex is this small [rad]
 POLISH_MAX_EVALS = 300  # ... or after this many solves
+ASCENT_TIE_RTOL = 1e-9  # optima this close in cost are equal: the one nearest ĝ* is returned [-]
 ASCENT_SEPARATION_RAD = 0.05  # two scouted directions closer than this are one (the worse is dropped) [rad]
 FARTHEST_STEP_TOL_RAD = 1e-10  # it has converged when a step turns ĝ by less than this [rad]
 GRADIENT_STEP = 1e-6  # central-difference step on ĝ when the solver gives no dual (Clarabel) [-]
@@ -1199,7 +1200,13 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
             failed |= st != K.INFEASIBLE
             continue
         scouted.append((v, converged, _retract(g_out, circle), x_out))
-    scouted.sort(key=lambda t: t[0])
+    # cheapest first; among costs equal to ASCENT_TIE_RTOL, the nearest to ĝ* = pair[0] first
+    v_least = min((t[0] for t in scouted), default=math.inf)
+    scouted.sort(
+        key=lambda t: (
+            (0.0, -float(t[2] @ pair[0])) if t[0] <= v_least * (1.0 + ASCENT_TIE_RTOL) else (1.0, t[0])
+        )
+    )
     kept: list[tuple[float, bool, Array, Array]] = []
     cos_sep = math.cos(ASCENT_SEPARATION_RAD)
     for item in scouted:
@@ -1212,6 +1219,7 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
     best_g: Array | None = None
     best_x: Array | None = None
     best_cost = math.inf
+    finals: list[tuple[float, Array, Array | None]] = []
     x_r: Array | None  # None once _refine has moved g_r away from the ascent's forces
     for v, converged, g_r, x_r in kept:
         if not converged:
@@ -1225,8 +1233,12 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
             if math.isfinite(c0):
                 g_r, cost_r, _ = _refine(ev, g_r, c0, lam0, circle)
                 x_r = None
-        if cost_r < best_cost:
-            best_g, best_cost, best_x = g_r, cost_r, x_r
+        finals.append((cost_r, g_r, x_r))
+    if finals:
+        # Equal optima (symmetric grasps have several): the one nearest the theorem's direction ĝ* = pair[0].
+        least = min(c for c, _, _ in finals)
+        ties = [f for f in finals if f[0] <= least * (1.0 + ASCENT_TIE_RTOL)]
+        best_cost, best_g, best_x = max(ties, key=lambda f: float(f[1] @ pair[0]))
     return _Ascent(best_g, best_cost, best_x, failed, len(seeds))
 
 

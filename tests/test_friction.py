@@ -454,6 +454,23 @@ def _fibonacci(k: int) -> np.ndarray:
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
 
 
+@pytest.mark.parametrize("mu", [0.5, 0.8, 1.5])
+def test_gripper_pads_above_the_com_hang_the_object(mu: float) -> None:
+    """Two pads pinching 2 cm above the COM (the Panda's job). Hanging below them (ĝ = −z, the theorem's
+    direction) each pad carries m g/2 by friction with normal force m g/(2μ): V = (m g)²/2 (1 + 1/μ²).
+    Other attitudes can cost the same (with μ = 0.8 one ~129° away, to 1e-12); the search returns the one
+    nearest the theorem's direction, and no attitude on the feasible circle is cheaper."""
+    grasp = Grasp([[0.0, -0.02, 0.02], [0.0, 0.02, 0.02]], [[0, -1, 0], [0, 1, 0]], mass=0.3)
+    W = grasp.weight
+    res = optimal_attitude_friction(grasp, mu)
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert res.cost == pytest.approx(W**2 / 2 * (1 + 1 / mu**2), rel=1e-9)
+    for th in np.linspace(0, 2 * np.pi, 720, endpoint=False):
+        assert res.cost <= solve_contact_forces(grasp, [0.0, np.sin(th), np.cos(th)], mu).cost * (1 + 1e-9)
+    np.testing.assert_allclose(res.gravity_dir, [0, 0, -1], atol=1e-9)
+    np.testing.assert_allclose(res.friction.normal_forces, W / (2 * mu), rtol=1e-9)
+
+
 def test_two_contact_search_stays_on_the_feasible_circle() -> None:
     grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
     res = optimal_attitude_friction(grasp, 0.7)
