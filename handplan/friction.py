@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -44,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan._arrays import readonly as _readonly
+from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError
 from handplan.statics import (
     EQUILIBRIUM_TOL,
@@ -126,11 +126,6 @@ def _kernels() -> Any:
 
         _KERNELS = _friction_kernels
     return _KERNELS
-
-
-def _drake(module: str) -> Any:
-    """Import ``pydrake.<module>`` untyped: its stubs type numpy arguments more narrowly than it accepts."""
-    return importlib.import_module(f"pydrake.{module}")
 
 
 def _params() -> Array:
@@ -772,11 +767,21 @@ class _Evaluator:
         return out
 
 
+def _circle_tangent(g: Array, circle: tuple[Array, Array]) -> Array:
+    """The unit tangent at g of the circle spanned by the orthonormal pair ``circle`` (g on it)."""
+    e1, e2 = circle
+    return -(g @ e2) * e1 + (g @ e1) * e2
+
+
+def _on_circle(circle: tuple[Array, Array], th: Array) -> Array:
+    """(k, d) points of the circle at angles th [rad] from its first axis."""
+    return np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
+
+
 def _tangent_gradient(g: Array, grad: Array, circle: tuple[Array, Array] | None) -> Array:
     if circle is None:
         return grad - (grad @ g) * g
-    e1, e2 = circle
-    t = -(g @ e2) * e1 + (g @ e1) * e2  # the circle's tangent at g
+    t = _circle_tangent(g, circle)
     return (grad @ t) * t
 
 
@@ -867,8 +872,7 @@ def _crease_search(
             t1, t2 = _tangent_basis(g)
             dirs = np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2
         else:
-            e1, e2 = circle
-            t = -(g @ e2) * e1 + (g @ e1) * e2
+            t = _circle_tangent(g, circle)
             dirs = np.stack([t, -t])
         for u in dirs:
             g_s = _retract(g + eps * u, circle)
@@ -1010,8 +1014,7 @@ def optimal_attitude_friction(
     if circle is None:
         grid, parent = _sphere_grid(k)
     else:
-        th = 2.0 * math.pi * np.arange(k) / k
-        grid = np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
+        grid = _on_circle(circle, 2.0 * math.pi * np.arange(k) / k)
         parent = np.arange(-1, k - 1, dtype=np.int64)
     grid_cost, grid_lam = ev.batch(np.ascontiguousarray(grid), parent)
     G, costs, lams = (
@@ -1075,8 +1078,7 @@ def _simplex_polish(
     if circle is None:
         T = np.stack(_tangent_basis(g))
     else:
-        e1, e2 = circle
-        T = (-(g @ e2) * e1 + (g @ e1) * e2)[None, :]
+        T = _circle_tangent(g, circle)[None, :]
 
     def direction(z: Array) -> Array:
         return _retract(g + z @ T, circle)
@@ -1113,8 +1115,7 @@ def _rings(g: Array, circle: tuple[Array, Array] | None) -> Array:
             ring = math.cos(r) * g + math.sin(r) * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
             out.extend(ring)
     else:
-        e1, e2 = circle
-        t = -(g @ e2) * e1 + (g @ e1) * e2
+        t = _circle_tangent(g, circle)
         for r in CAP_RING_RADII_RAD:
             out.extend([math.cos(r) * g + math.sin(r) * t, math.cos(r) * g - math.sin(r) * t])
     return np.ascontiguousarray(np.array(out))
@@ -1149,12 +1150,11 @@ class _Ascent:
     seeds: int
 
 
-def _ascent_seeds(d: int, circle: tuple[Array, Array] | None) -> Array:
+def _ascent_seeds(circle: tuple[Array, Array] | None) -> Array:
     """Spread directions such that every open hemisphere (half-circle) holds one."""
     if circle is None:
         return _fibonacci_sphere(ASCENT_SEEDS_SPHERE)
-    th = 2.0 * math.pi * (np.arange(ASCENT_SEEDS_CIRCLE) + 0.5) / ASCENT_SEEDS_CIRCLE
-    return np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
+    return _on_circle(circle, 2.0 * math.pi * (np.arange(ASCENT_SEEDS_CIRCLE) + 0.5) / ASCENT_SEEDS_CIRCLE)
 
 
 def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | None) -> _Ascent:
@@ -1173,7 +1173,7 @@ def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | No
     assert K is not None, "the ascent runs on the kernels, never for solver='clarabel'"
     prob = ev.prob
     d = prob.grasp.dim
-    seeds = np.concatenate([pair, _ascent_seeds(d, circle)])
+    seeds = np.concatenate([pair, _ascent_seeds(circle)])
     failed = False
     lam = np.zeros(1 + prob.wdim - d)
 

@@ -38,7 +38,6 @@ joint limits) before it is reported as a success, whatever the solver's exit sta
 
 from __future__ import annotations
 
-import importlib
 import logging
 import math
 import threading
@@ -46,13 +45,14 @@ import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan._arrays import readonly as _readonly
+from handplan._mesh_copies import converted_copy
+from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError, HandError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -320,11 +320,6 @@ def _random_rotation_small(rng: np.random.Generator, angle: float) -> Array:
     th = rng.uniform(-angle, angle)
     K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + math.sin(th) * K + (1 - math.cos(th)) * K @ K
-
-
-def _drake(module: str) -> Any:
-    """Import ``pydrake.<module>`` untyped: its stubs type numpy arguments more narrowly than it accepts."""
-    return importlib.import_module(f"pydrake.{module}")
 
 
 def _rot_to_quat(R: Array) -> Array:
@@ -727,29 +722,9 @@ def _drake_urdf_text(hand: Hand) -> str:
     for mesh in root.iter("mesh"):
         path = hand.resolve_uri(mesh.get("filename", ""))
         if path.suffix.lower() == ".stl":
-            path = _obj_copy(path)
+            path = converted_copy(path, ".obj")
         mesh.set("filename", path.resolve().as_uri())
     return ET.tostring(root, encoding="unicode")
-
-
-def _obj_copy(stl: Path) -> Path:
-    import hashlib
-    import os
-    import tempfile
-
-    import trimesh
-
-    stat = stl.stat()
-    key = hashlib.sha1(f"{stl.resolve()}:{stat.st_mtime_ns}:{stat.st_size}".encode()).hexdigest()[:16]
-    folder = Path(tempfile.gettempdir()) / f"handplan-meshes-{os.getuid()}"
-    folder.mkdir(parents=True, exist_ok=True)
-    out = folder / f"{stl.stem}-{key}.obj"
-    if not out.exists():
-        mesh = trimesh.load(stl, force="mesh")
-        tmp = out.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(trimesh.exchange.obj.export_obj(mesh, include_normals=False, include_texture=False))
-        tmp.replace(out)  # atomic: concurrent processes never read a half-written file
-    return out
 
 
 def _unit_quaternion_constraint() -> Any:

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan._arrays import readonly as _readonly
+from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError
 from handplan.friction import (
     CLARABEL_MAX_ITER,
@@ -38,7 +39,6 @@ from handplan.friction import (
     _check_caps,
     _check_mu,
     _contact_frames,
-    _drake,
     _Problem,
     solve_contact_forces,
 )

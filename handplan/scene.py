@@ -35,7 +35,6 @@ import base64
 import colorsys
 import html as html_lib
 import math
-import os
 import re
 import subprocess
 import sys
@@ -300,34 +299,18 @@ def _draw_hand(vis: Any, result: PlanResult) -> tuple[dict[str, float | None], d
 
 
 def _as_stl(path: str) -> str:
-    """The DAE mesh at ``path`` as a binary STL in a cache folder (its path), or ``path`` if it cannot be read.
+    """The DAE mesh at ``path`` as a cached STL copy (its path), or ``path`` itself if it cannot be read.
 
     meshcat's viewer renders a DAE file with the materials inside it and ignores the one sent with it, so a
-    DAE link (Panda, UR5) could not show its torque colour. trimesh (with pycollada) reads the DAE, scene
-    transforms and units applied; the STL is written once per source file and modification time.
+    DAE link (Panda, UR5) could not show its torque colour; the STL takes it. trimesh (with pycollada)
+    reads the DAE with its scene transforms and units applied.
     """
-    import hashlib
-    import tempfile
+    from handplan._mesh_copies import converted_copy
 
-    src = Path(path)
     try:
-        stamp = f"{src.resolve()}:{src.stat().st_mtime_ns}".encode()
-    except OSError:
-        return path
-    out = Path(tempfile.gettempdir()) / "handplan-meshes" / f"{hashlib.sha1(stamp).hexdigest()}.stl"
-    if out.is_file():
-        return str(out)
-    try:
-        import trimesh
-
-        mesh = trimesh.load(str(src), force="mesh")
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_suffix(f".{os.getpid()}.tmp")
-        mesh.export(str(tmp), file_type="stl")
-        tmp.replace(out)  # atomic: concurrent scenes never read a half-written file
+        return str(converted_copy(Path(path), ".stl"))
     except Exception:  # noqa: BLE001 - any unreadable DAE keeps its own (uncoloured) rendering
         return path
-    return str(out)
 
 
 def _ground(vis: Any) -> None:
