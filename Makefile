@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
 	@echo "compiling the friction kernels (numba; once)"
-	$(PY) -c "from handplan.friction import warm_up; warm_up()"
+	$(PY) -c "from handplan.core.friction import warm_up; warm_up()"
 	@touch $(STAMP)
 
 demo: $(STAMP)

@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from handplan.statics import Grasp, grasp_matrix, optimal_attitude, optimal_attitude_batch  # noqa: E402
+from handplan.core.statics import Grasp, grasp_matrix, optimal_attitude, optimal_attitude_batch  # noqa: E402
 
 AGREE_RAD = 1e-9
 STARTS = 4  # multi-start: V has two antipodal minima and the user does not know where they are

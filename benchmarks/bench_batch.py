@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_batch.py            # mixed, closed-form-only and Dask runs
     .venv/bin/python benchmarks/bench_batch.py --smoke    # 40 mixed jobs, local engine only
 
-Jobs: real plans (``handplan.planner.plan_job``) of a 6 cm cube held by the TriFinger and by the Allegro
+Jobs: real plans (``handplan.run.planner.plan_job``) of a 6 cm cube held by the TriFinger and by the Allegro
 hand, contact points moved a little per job (so no two jobs are the same), IK seeded per job. The
 "mixed" set has friction (the attitude search with friction cones) on half the jobs; the
 "closed form only" set has none: ~4 ms jobs, where the parent's per-result work (unpickle, write,
@@ -28,8 +28,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from handplan.batch import BatchJob, local_pool, run_batch, warm_local_pool  # noqa: E402
-from handplan.jobs import job_from_dict  # noqa: E402
+from handplan.run.batch import BatchJob, local_pool, run_batch, warm_local_pool  # noqa: E402
+from handplan.run.jobs import job_from_dict  # noqa: E402
 
 SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
 FULL_JOBS = 960  # ~10 s of work for one worker: long enough that start and tail effects stay small
@@ -124,7 +124,7 @@ def bench_local(jobs: list[BatchJob], folder: Path, tag: str, rounds: int) -> di
 def bench_dask(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
     from distributed import Client, LocalCluster
 
-    from handplan.batch import _warm_worker
+    from handplan.run.batch import _warm_worker
 
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)

@@ -22,8 +22,8 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
-from handplan.friction import optimal_attitude_friction, solve_contact_forces
-from handplan.statics import Grasp, grasp_matrix
+from handplan.core.friction import optimal_attitude_friction, solve_contact_forces
+from handplan.core.statics import Grasp, grasp_matrix
 
 MU = 0.5
 TARGET_US = 100.0

@@ -24,7 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from handplan import ik  # noqa: E402
-from handplan.hands import hand_names, load_hand  # noqa: E402
+from handplan.robot.hands import hand_names, load_hand  # noqa: E402
 
 SUCCESS_TARGET = 0.99
 MEDIAN_TARGET_S = 5e-3  # on allegro_right

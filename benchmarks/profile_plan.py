@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from bench_plan import BOX, _jobs  # noqa: E402
 
-from handplan.planner import plan  # noqa: E402
+from handplan.run.planner import plan  # noqa: E402
 
 STAGES = ("attitude", "ik", "torques")
 

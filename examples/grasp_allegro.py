@@ -3,7 +3,7 @@
 from pathlib import Path
 
 import handplan
-from handplan.report import write_outputs
+from handplan.review.report import write_outputs
 
 OUT = Path(__file__).resolve().parent / "output" / "grasp_allegro"
 

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import numpy as np
 
-from handplan.jobs import load_job
-from handplan.planner import plan_job
-from handplan.report import write_outputs
+from handplan.run.jobs import load_job
+from handplan.run.planner import plan_job
+from handplan.review.report import write_outputs
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "output" / "grasp_panda"

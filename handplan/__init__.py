@@ -9,11 +9,8 @@ Pinocchio or meshcat is imported on first use, so ``import handplan`` stays fast
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
-from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
-from handplan.statics import (
+from handplan._lazy import lazy_getattr
+from handplan.core.statics import (
     AttitudeResult,
     Grasp,
     contact_force_cost,
@@ -21,17 +18,18 @@ from handplan.statics import (
     optimal_attitude,
     optimal_attitude_batch,
 )
+from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
 
 __version__ = "0.1.0"
 
 # name -> module, imported lazily on first attribute access (keeps pydrake/pinocchio off the import path)
 _LAZY = {
-    "solve_contact_forces": "handplan.friction",
-    "FrictionSolution": "handplan.friction",
-    "load_hand": "handplan.hands",
-    "hand_names": "handplan.hands",
-    "Hand": "handplan.hands",
-    "plan": "handplan.planner",
+    "solve_contact_forces": "handplan.core.friction",
+    "FrictionSolution": "handplan.core.friction",
+    "load_hand": "handplan.robot.hands",
+    "hand_names": "handplan.robot.hands",
+    "Hand": "handplan.robot.hands",
+    "plan": "handplan.run.planner",
     "PlanResult": "handplan.results",
 }
 
@@ -50,7 +48,4 @@ __all__ = [
 ]  # the lazy names are public too, but kept out of `import *` (it would import them all)
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'handplan' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)

@@ -35,7 +35,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # so `handplan` imports from a source checkout too
 
-from handplan.hands import erd_share_dir  # noqa: E402
+from handplan.robot.hands import erd_share_dir  # noqa: E402
 
 ERD_PACKAGE = "example-robot-data"
 FINGER_EDU_URDF = "robots/finger_edu_description/robots/finger_edu.urdf"

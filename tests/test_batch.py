@@ -1,6 +1,6 @@
 """Batches: every job gets exactly one complete line, whatever kills the batch, on either engine.
 
-Real parts throughout: the real planner (``handplan.planner.plan_job``) on registered hands, a spawn
+Real parts throughout: the real planner (``handplan.run.planner.plan_job``) on registered hands, a spawn
 process pool, a real Dask LocalCluster with two worker processes, and real SIGKILL/SIGTERM/SIGINT sent
 to a ``handplan batch`` subprocess.
 """
@@ -21,7 +21,7 @@ import numpy as np
 import psutil
 import pytest
 
-from handplan.batch import (
+from handplan.run.batch import (
     ERROR_JOB,
     LINE_KEY_PREFIX,
     _ResultsFile,
@@ -30,8 +30,8 @@ from handplan.batch import (
     run_batch,
 )
 from handplan.errors import JobError
-from handplan.jobs import job_from_dict
-from handplan.planner import plan_job
+from handplan.run.jobs import job_from_dict
+from handplan.run.planner import plan_job
 from handplan.results import INVALID, STATUSES, PlanResult
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,7 +91,7 @@ def lines_of(path: Path) -> list[bytes]:
 
 
 def batch_cmd(jobs: Path, out: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "handplan.cli", "batch", str(jobs), "--out", str(out), *extra]
+    return [sys.executable, "-m", "handplan.run.cli", "batch", str(jobs), "--out", str(out), *extra]
 
 
 def start_batch(jobs: Path, out: Path, *extra: str) -> subprocess.Popen:

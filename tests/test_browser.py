@@ -9,8 +9,8 @@ import pytest
 from viewer_results import allegro_box_result
 
 from handplan.browser import find_chromium, render_page, screenshot
-from handplan.report import write_report
-from handplan.scene import write_scene_html
+from handplan.review.report import write_report
+from handplan.review.scene import write_scene_html
 
 pytestmark = [
     pytest.mark.slow,

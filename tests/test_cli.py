@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from handplan.cli import EXIT_INVALID, EXIT_OK, EXIT_PLAN_FAILED, main
+from handplan.run.cli import EXIT_INVALID, EXIT_OK, EXIT_PLAN_FAILED, main
 
 ROOT = Path(__file__).resolve().parent.parent
 JOB = """\
@@ -25,7 +25,7 @@ contacts:
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "handplan.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+        [sys.executable, "-m", "handplan.run.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300
     )
 
 
@@ -129,7 +129,7 @@ def test_attitude_with_friction_reports_feasibility():
 
 
 def test_hands_lists_every_registered_hand_with_fingers():
-    from handplan.hands import hand_names, load_hand
+    from handplan.robot.hands import hand_names, load_hand
 
     p = run("hands", "--json")
     assert p.returncode == EXIT_OK
@@ -139,7 +139,7 @@ def test_hands_lists_every_registered_hand_with_fingers():
 
 def test_attitude_and_hands_do_not_import_drake_or_pinocchio():
     code = (
-        "import sys; from handplan.cli import main; main(['attitude', '--contacts', '1,0,0; 0,1,0; 0,0,1']);"
+        "import sys; from handplan.run.cli import main; main(['attitude', '--contacts', '1,0,0; 0,1,0; 0,0,1']);"
         "main(['hands']); assert 'pydrake' not in sys.modules and 'pinocchio' not in sys.modules, 'heavy import'"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

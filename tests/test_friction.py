@@ -1,4 +1,4 @@
-"""Physics of handplan.friction: Coulomb cones, the contact-force SOCP and the attitude search."""
+"""Physics of handplan.core.friction: Coulomb cones, the contact-force SOCP and the attitude search."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from handplan.errors import GraspError
-from handplan.friction import FEASIBLE_TOL, optimal_attitude_friction, solve_contact_forces
-from handplan.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
+from handplan.core.friction import FEASIBLE_TOL, optimal_attitude_friction, solve_contact_forces
+from handplan.core.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
 
 MU_CONE_TOL = 1e-9  # relative slack allowed on cone constraints
 
@@ -219,7 +219,7 @@ def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
 
 def test_cost_gradient_is_the_dual_multiplier() -> None:
     """∂V/∂ĝ from the dual equals a central finite difference of the optimal cost."""
-    from handplan.friction import _dual_newton, _Evaluator, _Problem
+    from handplan.core.friction import _dual_newton, _Evaluator, _Problem
 
     grasp = random_grasp(3, 4)
     mu = 0.6

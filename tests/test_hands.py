@@ -20,7 +20,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
 from handplan.errors import HandError
-from handplan.hands import Hand, erd_share_dir, hand_names, load_hand, robots_dir
+from handplan.robot.hands import Hand, erd_share_dir, hand_names, load_hand, robots_dir
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE_SPEC = REPO / "examples" / "pincer" / "pincer.yaml"
@@ -107,7 +107,7 @@ def test_registry_has_the_required_hands_and_names_match_files():
 
 def test_hands_module_does_not_import_drake_or_pinocchio():
     code = (
-        "import sys, handplan.hands as h; h.load_hand('trifinger'); "
+        "import sys, handplan.robot.hands as h; h.load_hand('trifinger'); "
         "bad = [m for m in ('pydrake', 'pinocchio') if m in sys.modules]; assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)

@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from handplan import ik, torques
+from handplan.robot import ik, torques
 from handplan.errors import GraspError
-from handplan.hands import hand_names, load_hand
-from handplan.objects import Box
+from handplan.robot.hands import hand_names, load_hand
+from handplan.robot.objects import Box
 
 HANDS = hand_names()
 

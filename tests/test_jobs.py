@@ -5,7 +5,7 @@ import math
 import pytest
 
 from handplan.errors import HandplanError, JobError
-from handplan.jobs import job_from_dict, load_job, load_yaml
+from handplan.run.jobs import job_from_dict, load_job, load_yaml
 
 GOOD = """
 hand: allegro_right

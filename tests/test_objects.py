@@ -1,4 +1,4 @@
-"""Geometry and physics facts about handplan.objects: distances, projections, normals, mass properties."""
+"""Geometry and physics facts about handplan.robot.objects: distances, projections, normals, mass properties."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from handplan.errors import HandplanError, ObjectError
-from handplan.objects import SHAPES, Box, Cylinder, Mesh, Shape, Sphere, object_from_dict
+from handplan.robot.objects import SHAPES, Box, Cylinder, Mesh, Shape, Sphere, object_from_dict
 
 ASSETS = Path(__file__).resolve().parents[1] / "examples" / "assets"
 CUP = ASSETS / "cup.obj"

@@ -1,4 +1,4 @@
-"""The seed paper's cases and errata (handplan.paper), checked against the paper's model computed here.
+"""The seed paper's cases and errata (handplan.core.paper), checked against the paper's model computed here.
 
 The model values come from the statics of the paper's own assumptions, built in this file: the grasp matrix
 by hand, V(ĝ) = (m g)² ĝᵀ A ĝ with A the force block of (G Gᵀ)⁻¹ (the pseudo-inverse solution), optima by
@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from handplan.paper import (
+from handplan.core.paper import (
     CM,
     PAPER_MASS,
     RECT_L1,
@@ -29,7 +29,7 @@ from handplan.paper import (
     rectangle_contacts_fig1,
     rectangle_grasp_matrix_printed,
 )
-from handplan.statics import DEFAULT_GRAVITY
+from handplan.core.statics import DEFAULT_GRAVITY
 
 S3 = math.sqrt(3.0)
 W = PAPER_MASS * DEFAULT_GRAVITY  # [N]
@@ -355,7 +355,7 @@ def test_errata_records_flag_exactly_the_wrong_equations(errata):
 def test_errata_model_numbers_are_the_models(errata):
     # spot-check the records' model numbers against this file's independent model
     e = errata["(47)"]
-    from handplan.paper import SAMPLE_ANGLES_3D
+    from handplan.core.paper import SAMPLE_ANGLES_3D
 
     expected = [model_V(EQUILATERAL, g3(th, ph)) for th, ph in SAMPLE_ANGLES_3D]
     assert np.allclose(e.model_value, expected, rtol=1e-9)

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
-from handplan.hands import hand_names, load_hand
-from handplan.jobs import PlanOptions, load_job
-from handplan.planner import plan, plan_job
+from handplan.robot.hands import hand_names, load_hand
+from handplan.run.jobs import PlanOptions, load_job
+from handplan.run.planner import plan, plan_job
 from handplan.results import PlanResult
 
 JOBS = Path(__file__).resolve().parent.parent / "examples" / "jobs"

@@ -1,4 +1,4 @@
-"""Physics of handplan.quality: the Ferrari–Canny ε on closed-form cases and the weight margin."""
+"""Physics of handplan.core.quality: the Ferrari–Canny ε on closed-form cases and the weight margin."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from handplan.errors import GraspError
-from handplan.friction import solve_contact_forces
-from handplan.quality import epsilon_quality, primitive_wrenches, weight_margin
-from handplan.statics import Grasp
+from handplan.core.friction import solve_contact_forces
+from handplan.core.quality import epsilon_quality, primitive_wrenches, weight_margin
+from handplan.core.statics import Grasp
 
 
 @pytest.mark.parametrize("mu", [0.1, 0.5, 1.0, 3.0])

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from viewer_results import allegro_box_result
 
-from handplan import statics
-from handplan.report import attitude_cost_map, contact_table, report_html, write_report
+from handplan.core import statics
+from handplan.review.report import attitude_cost_map, contact_table, report_html, write_report
 from handplan.results import PlanResult
 
 SECTIONS = ("summary", "forces", "torques", "attitude-map", "scene")

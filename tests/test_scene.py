@@ -12,7 +12,7 @@ import pytest
 from viewer_results import allegro_box_result, panda_pinch_result
 
 from handplan.results import write_result
-from handplan.scene import (
+from handplan.review.scene import (
     NODES,
     nice_force_scale,
     scene_commands,
@@ -21,7 +21,7 @@ from handplan.scene import (
     usage_color,
     view,
 )
-from handplan.statics import DEFAULT_GRAVITY
+from handplan.core.statics import DEFAULT_GRAVITY
 
 PREFIX = "/meshcat/"
 
@@ -180,7 +180,7 @@ def test_dae_links_are_drawn_as_their_meshes_and_coloured_too():
     import pinocchio as pin
     import trimesh
 
-    from handplan.scene import _package_dirs
+    from handplan.review.scene import _package_dirs
 
     result = panda_pinch_result()
     page, info = scene_page(result)

@@ -1,4 +1,4 @@
-"""Physics of handplan.statics: equilibrium, the minimum-norm forces, and the optimal-attitude theorem.
+"""Physics of handplan.core.statics: equilibrium, the minimum-norm forces, and the optimal-attitude theorem.
 
 Every expected value here is computed independently of the code under test: equilibrium from the force and
 moment sums, the minimum-norm forces from ``np.linalg.pinv`` of the grasp matrix, V over attitudes from the
@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from handplan.errors import GraspError
-from handplan.statics import (
+from handplan.core.statics import (
     DEFAULT_GRAVITY,
     Grasp,
     contact_force_cost,

@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from handplan import ik, torques
-from handplan.hands import hand_names, load_hand
+from handplan.robot import ik, torques
+from handplan.robot.hands import hand_names, load_hand
 
 HANDS = hand_names()
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import functools
 
-from handplan.planner import plan
+from handplan.run.planner import plan
 from handplan.results import PlanResult
 
 BOX = {"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}

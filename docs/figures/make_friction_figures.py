@@ -14,8 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from handplan.friction import optimal_attitude_friction, solve_contact_forces  # noqa: E402
-from handplan.statics import Grasp, contact_force_cost  # noqa: E402
+from handplan.core.friction import optimal_attitude_friction, solve_contact_forces  # noqa: E402
+from handplan.core.statics import Grasp, contact_force_cost  # noqa: E402
 
 OUT = Path(__file__).resolve().parent
 

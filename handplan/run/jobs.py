@@ -93,8 +93,8 @@ class Job:
     """One plan request, validated.
 
     Attributes:
-        hand: hand name or spec path (resolved by :func:`handplan.hands.load_hand`).
-        object: the object spec dict (validated by :func:`handplan.objects.object_from_dict`).
+        hand: hand name or spec path (resolved by :func:`handplan.robot.hands.load_hand`).
+        object: the object spec dict (validated by :func:`handplan.robot.objects.object_from_dict`).
         contacts: finger → (x, y, z) on the surface in the shape frame O [m], in the order written.
         mu: friction coefficient or None.
         options: :class:`PlanOptions`.

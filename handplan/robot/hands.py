@@ -123,7 +123,7 @@ def _robots_dir() -> Path:
             return folder
     except ModuleNotFoundError:
         pass
-    folder = Path(__file__).resolve().parent.parent / "robots"
+    folder = Path(__file__).resolve().parents[2] / "robots"
     if not folder.is_dir():
         raise HandError(f"the hand registry folder is missing: {folder}")
     return folder

@@ -8,7 +8,7 @@ that :func:`errata_checks` verifies here. ``handplan paper`` prints :func:`forma
 Pure numpy. The numerical minimization uses scipy when it can be imported (a dev dependency only) and a
 pure-numpy pattern search otherwise; both start from the best points of a dense grid on the sphere (circle).
 
-Conventions as in handplan.statics: contacts p_OC [m] in a frame O at the COM, gravity direction ĝ in O,
+Conventions as in handplan.core.statics: contacts p_OC [m] in a frame O at the COM, gravity direction ĝ in O,
 forces [N] on the object, V = Σ‖f_i‖² [N²]. The paper's own F is the force the object exerts *on the
 fingers* (−f) and its M is the weight m g ĝ, so its ``L F = M`` is our ``G f = −m g ĝ``; V is the same.
 Its angles: 2D θ clockwise from −y, ĝ = (−sin θ, −cos θ); 3D ĝ = (sin φ cos θ, sin φ sin θ, −cos φ).
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan.statics import (
+from handplan.core.statics import (
     DEFAULT_GRAVITY,
     Grasp,
     contact_force_cost_batch,

@@ -38,7 +38,7 @@ from typing import Any, ClassVar
 import numpy as np
 import trimesh
 
-from handplan._arrays import readonly as _readonly
+from handplan.core._arrays import readonly as _readonly
 from handplan.errors import ObjectError
 
 __all__ = [

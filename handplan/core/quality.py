@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan._arrays import readonly as _readonly
+from handplan.core._arrays import readonly as _readonly
 from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError
-from handplan.friction import (
+from handplan.core.friction import (
     CLARABEL_MAX_ITER,
     CLARABEL_TOL,
     _check_caps,
@@ -42,7 +42,7 @@ from handplan.friction import (
     _Problem,
     solve_contact_forces,
 )
-from handplan.statics import Grasp, _unit_gravity_dir
+from handplan.core.statics import Grasp, _unit_gravity_dir
 
 __all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_quality", "weight_margin"]
 

@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from handplan.errors import GraspError, HandError, JobError
-from handplan.hands import Hand, load_hand
-from handplan.jobs import Job, PlanOptions
-from handplan.objects import Shape, object_from_dict
+from handplan.robot.hands import Hand, load_hand
+from handplan.run.jobs import Job, PlanOptions
+from handplan.robot.objects import Shape, object_from_dict
 from handplan.results import (
     FRICTION_INFEASIBLE,
     IK_FAILED,
@@ -29,7 +29,7 @@ from handplan.results import (
     IKReport,
     PlanResult,
 )
-from handplan.statics import Grasp, optimal_attitude
+from handplan.core.statics import Grasp, optimal_attitude
 
 __all__ = ["plan", "plan_job", "resolve_job_hand"]
 
@@ -83,7 +83,7 @@ def _ordered_contacts(
 
 
 def _collision_geometry(obj: Shape) -> Any:
-    from handplan.ik import CollisionGeometry
+    from handplan.robot.ik import CollisionGeometry
 
     d = obj.to_dict()
     kind = d["shape"]
@@ -108,11 +108,11 @@ def plan(
     """Plan a grasp: the optimal attitude, a hand configuration that realizes it, and the torques.
 
     Args:
-        hand: a :class:`~handplan.hands.Hand`, a registered hand name or a hand spec path.
-        obj: a :class:`~handplan.objects.Shape` or its job-file dict (``{shape: box, size: [...], mass}``).
+        hand: a :class:`~handplan.robot.hands.Hand`, a registered hand name or a hand spec path.
+        obj: a :class:`~handplan.robot.objects.Shape` or its job-file dict (``{shape: box, size: [...], mass}``).
         contacts: finger → contact point on the surface, in the shape frame O [m].
         mu: Coulomb friction coefficient, or None for unlimited friction (the closed-form theorem).
-        options: :class:`~handplan.jobs.PlanOptions` (normal-force cap, fixed object pose, IK settings).
+        options: :class:`~handplan.run.jobs.PlanOptions` (normal-force cap, fixed object pose, IK settings).
         base_dir: folder that a mesh file path in ``obj`` is relative to.
 
     Returns:
@@ -189,13 +189,13 @@ def plan(
     timing["attitude"] = time.perf_counter() - t0
 
     # Inverse kinematics (Drake).
-    from handplan.ik import get_hand_model, solve_ik
+    from handplan.robot.ik import get_hand_model, solve_ik
 
     t1 = time.perf_counter()
     model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
     X_WO_fixed = None
     if options.object_position is not None and options.object_yaw is not None:
-        from handplan.statics import rotation_gravity_down
+        from handplan.core.statics import rotation_gravity_down
 
         X_WO_fixed = np.eye(4)
         X_WO_fixed[:3, :3] = rotation_gravity_down(g_O, yaw=options.object_yaw)
@@ -231,7 +231,7 @@ def plan(
         )
 
     # Forces into W, torques (Pinocchio).
-    from handplan.torques import contact_points_in_tips, hold_torques
+    from handplan.robot.torques import contact_points_in_tips, hold_torques
 
     t2 = time.perf_counter()
     R_WO = X_WO[:3, :3]
@@ -264,7 +264,7 @@ def plan(
 
 def resolve_job_hand(job: Job) -> Hand:
     """The job's hand: a registered name, or a spec path relative to the job file's folder."""
-    from handplan.hands import hand_names
+    from handplan.robot.hands import hand_names
 
     if job.hand in hand_names() or job.base_dir is None:
         return load_hand(job.hand)
@@ -273,7 +273,7 @@ def resolve_job_hand(job: Job) -> Hand:
 
 
 def plan_job(job: Job) -> PlanResult:
-    """Plan a validated :class:`~handplan.jobs.Job`."""
+    """Plan a validated :class:`~handplan.run.jobs.Job`."""
     return plan(
         resolve_job_hand(job), job.object, job.contacts, job.mu, options=job.options, base_dir=job.base_dir
     )

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handplan.results import PlanResult
-from handplan.statics import DEFAULT_GRAVITY, contact_force_cost_batch, paper_angles
+from handplan.core.statics import DEFAULT_GRAVITY, contact_force_cost_batch, paper_angles
 
 __all__ = ["CostMap", "attitude_cost_map", "contact_table", "report_html", "write_report"]
 
@@ -83,7 +83,7 @@ def attitude_cost_map(
 ) -> CostMap:
     """V over a grid of attitudes for the result's grasp (contacts relative to the COM, in O).
 
-    Uses :func:`handplan.statics.contact_force_cost_batch` (unlimited friction, the theorem's cost).
+    Uses :func:`handplan.core.statics.contact_force_cost_batch` (unlimited friction, the theorem's cost).
     """
     p, mass = _grasp_arrays(result)
     mass = mass if mass > 0 else 1.0
@@ -238,7 +238,7 @@ def _map_plot(result: PlanResult, cmap_: CostMap) -> str:
 def _torque_plot(result: PlanResult) -> str:
     from matplotlib.figure import Figure
 
-    from handplan.scene import usage_color
+    from handplan.review.scene import usage_color
 
     joints = list(result.torques)
     tau = np.array([abs(result.torques[j]) for j in joints])
@@ -427,7 +427,7 @@ def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any]
     scene_part = ""
     force_scale = None
     if scene:
-        from handplan.scene import scene_page
+        from handplan.review.scene import scene_page
 
         try:
             page_html, info = page if page is not None else scene_page(result)
@@ -474,7 +474,7 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, html_pages: bool =
     out_dir = Path(out_dir)
     written = [write_result(result, out_dir / "result.json")]
     if html_pages and result.X_WO and result.q:
-        from handplan.scene import scene_page
+        from handplan.review.scene import scene_page
 
         page = scene_page(result)
         scene_path = out_dir / "scene.html"

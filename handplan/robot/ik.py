@@ -50,13 +50,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan._arrays import readonly as _readonly
-from handplan._mesh_copies import converted_copy
+from handplan.core._arrays import readonly as _readonly
+from handplan.robot._mesh_copies import converted_copy
 from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError, HandError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from handplan.hands import Hand
+    from handplan.robot.hands import Hand
 
 __all__ = [
     "ATTITUDE_TOLERANCE_RAD",
@@ -165,7 +165,7 @@ class CollisionGeometry:
 
 
 def as_collision_geometry(obj: Any) -> CollisionGeometry | None:
-    """Convert a :mod:`handplan.objects` shape to a :class:`CollisionGeometry` (passes one or None through).
+    """Convert a :mod:`handplan.robot.objects` shape to a :class:`CollisionGeometry` (passes one or None through).
 
     Boxes, spheres and cylinders map one to one; a mesh is checked as the convex hull of its vertices.
     """
@@ -181,7 +181,7 @@ def as_collision_geometry(obj: Any) -> CollisionGeometry | None:
     if kind == "mesh":
         return CollisionGeometry.convex(np.asarray(obj.as_trimesh().vertices, dtype=float))
     raise GraspError(
-        f"cannot use {obj!r} as collision geometry; accepted: a handplan.objects shape "
+        f"cannot use {obj!r} as collision geometry; accepted: a handplan.robot.objects shape "
         f"({', '.join(('box', 'sphere', 'cylinder', 'mesh'))}) or a CollisionGeometry"
     )
 
@@ -350,7 +350,7 @@ class HandModel:
     """A hand's Drake model with a free object body, built once and reused by :func:`solve_ik`.
 
     Attributes:
-        hand: the :class:`handplan.hands.Hand`.
+        hand: the :class:`handplan.robot.hands.Hand`.
         geometry: the object's :class:`CollisionGeometry`, or None (the object is a bare frame).
         plant, scene_graph, diagram: the Drake systems; ``context`` the diagram context,
             ``plant_context`` the plant's subcontext (both created once).
@@ -778,9 +778,9 @@ def get_hand_model(hand: Hand, object_geometry: Any = None) -> HandModel:
     """Return the cached :class:`HandModel` of ``hand`` with ``object_geometry`` (built on first use).
 
     Args:
-        hand: a :class:`handplan.hands.Hand`.
+        hand: a :class:`handplan.robot.hands.Hand`.
         object_geometry: the object's collision geometry in O (a :class:`CollisionGeometry` or a
-            :mod:`handplan.objects` shape), or None for a bare object frame.
+            :mod:`handplan.robot.objects` shape), or None for a bare object frame.
 
     Returns:
         The same model object for equal (hand, geometry) pairs; at most ``MODEL_CACHE_SIZE`` models are

@@ -21,7 +21,7 @@ Two solvers give the same answers (tests/test_friction.py checks them against ea
     Lagrangian, so it is the optimum (KKT). When the iterates diverge the direction y = λ/‖λ‖ is checked
     as a Farkas certificate: bᵀy > max_{f∈K} yᵀG f proves that no forces inside the cones (and caps)
     balance the weight. If Newton neither converges nor certifies, the problem is re-solved by Clarabel.
-    The iteration runs as compiled numba kernels (handplan/_friction_kernels.py) on plain float64 arrays;
+    The iteration runs as compiled numba kernels (handplan/core/_friction_kernels.py) on plain float64 arrays;
     the first solve in a fresh environment compiles them (cached in ``__pycache__`` afterwards).
 ``"clarabel"``
     The reference: Drake's MathematicalProgram solved by Clarabel (interior point), built per call.
@@ -42,10 +42,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan._arrays import readonly as _readonly
+from handplan.core._arrays import readonly as _readonly
 from handplan._pydrake import pydrake as _drake
 from handplan.errors import GraspError
-from handplan.statics import (
+from handplan.core.statics import (
     EQUILIBRIUM_TOL,
     AttitudeResult,
     Grasp,
@@ -119,10 +119,10 @@ _KERNELS: Any = None
 
 
 def _kernels() -> Any:
-    """handplan._friction_kernels, imported on first use (numba's import costs ~0.25 s)."""
+    """handplan.core._friction_kernels, imported on first use (numba's import costs ~0.25 s)."""
     global _KERNELS
     if _KERNELS is None:
-        from handplan import _friction_kernels
+        from handplan.core import _friction_kernels
 
         _KERNELS = _friction_kernels
     return _KERNELS
@@ -292,7 +292,7 @@ def _unbalanced_reason(grasp: Grasp, g: Array, moment: float) -> str:
 # If the result exceeds the cap, the projection is onto the disk s = cap, ‖t‖ ≤ μ cap: the projection onto
 # the intersection of a convex set with a half-space lies on the half-space's boundary whenever the
 # projection onto the set alone violates it. Written per contact in plain floats: for the 2–5 contacts of a
-# projection onto the set alone violates it. The kernels are in handplan/_friction_kernels.py (numba).
+# projection onto the set alone violates it. The kernels are in handplan/core/_friction_kernels.py (numba).
 
 
 # ------------------------------------------------------------------------------------------ solvers
@@ -935,7 +935,7 @@ def optimal_attitude_friction(
             False the search runs regardless (used by tests to show it finds the same attitude).
 
     Returns:
-        An :class:`~handplan.statics.AttitudeResult` with ``cost`` the friction cost, ``min_cost`` the
+        An :class:`~handplan.core.statics.AttitudeResult` with ``cost`` the friction cost, ``min_cost`` the
         theorem's (m g)²/n, ``mu`` and ``friction`` (the :class:`FrictionSolution` at the optimum) filled. If
         no attitude is feasible, ``friction.feasible`` is False with a reason and ``cost`` is inf.
 
@@ -1252,7 +1252,7 @@ def warm_up() -> None:
 
     ``make`` runs this once after installing; it takes ~20 s on a fresh install, well under a second after.
     """
-    from handplan.statics import Grasp
+    from handplan.core.statics import Grasp
 
     grasp = Grasp(
         [[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 0.0]],

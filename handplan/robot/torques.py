@@ -27,12 +27,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan._arrays import readonly as _readonly
+from handplan.core._arrays import readonly as _readonly
 from handplan.errors import GraspError, HandError
-from handplan.statics import DEFAULT_GRAVITY
+from handplan.core.statics import DEFAULT_GRAVITY
 
 if TYPE_CHECKING:  # pragma: no cover
-    from handplan.hands import Hand
+    from handplan.robot.hands import Hand
 
 __all__ = ["PinocchioModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
 
@@ -83,7 +83,7 @@ class PinocchioModel:
     """A hand's Pinocchio model (free-flyer root) and data, built once per hand.
 
     Attributes:
-        hand: the :class:`handplan.hands.Hand`.
+        hand: the :class:`handplan.robot.hands.Hand`.
         model, data: Pinocchio's model and data.
         joint_names: the hand's movable joints in Pinocchio order.
         idx_q, idx_v: joint name -> index into q / v (1-DoF joints).
@@ -194,7 +194,7 @@ def hold_torques(
     """Joint torques τ = g(q) + Σ J_iᵀ f_i that hold the hand still while it applies the contact forces.
 
     Args:
-        hand: a :class:`handplan.hands.Hand`.
+        hand: a :class:`handplan.robot.hands.Hand`.
         q: joint name -> position [rad] or [m]; joints not given take their nominal value.
         X_WB: (4, 4) pose of the hand base B (URDF root) in W: the palm for a floating hand, the mount
             for a fixed base.

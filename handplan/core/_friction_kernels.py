@@ -1,11 +1,11 @@
-"""Compiled kernels of handplan.friction: the dual Newton method on plain float64 arrays.
+"""Compiled kernels of handplan.core.friction: the dual Newton method on plain float64 arrays.
 
-Imported lazily by :mod:`handplan.friction` on the first solve (importing numba costs ~0.25 s). The kernels
+Imported lazily by :mod:`handplan.core.friction` on the first solve (importing numba costs ~0.25 s). The kernels
 are ``numba.njit(cache=True)``: the first call in a fresh environment compiles them (a few seconds) and
 writes the machine code to ``__pycache__``; later processes load it. Without numba the same functions run as
 plain (slow) Python, so the package still works.
 
-Conventions (see handplan.friction): contact coordinates x_i = R_iᵀ f_i / (m g) with R_i's columns the push
+Conventions (see handplan.core.friction): contact coordinates x_i = R_iᵀ f_i / (m g) with R_i's columns the push
 direction −n_i and the tangents; the scaled equilibrium A x = b with A's blocks A3[i] (m, d), m = 3 (2D) or
 6 (3D); the cone {(s, t): ‖t‖ ≤ μ s}, optionally s ≤ cap_i. All tolerances arrive in ``prm`` (indices P_*)
 so that changing a constant in friction.py never leaves a stale compiled kernel.
@@ -37,7 +37,7 @@ except ImportError:  # pragma: no cover - numba missing: plain Python (correct, 
 OPTIMAL, INFEASIBLE, FAILED, UNBALANCED = 0, 1, 2, 3
 FAIL_NONE, FAIL_SINGULAR, FAIL_LINESEARCH, FAIL_MAXITER = 0, 1, 2, 3
 
-# indices into the parameter vector prm (filled by handplan.friction._params)
+# indices into the parameter vector prm (filled by handplan.core.friction._params)
 (
     P_TOL,
     P_MAX_ITER,

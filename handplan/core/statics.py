@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan._arrays import readonly as _readonly
+from handplan.core._arrays import readonly as _readonly
 from handplan.errors import GraspError
 
 __all__ = [
@@ -411,7 +411,7 @@ class AttitudeResult:
         min_cost: the theorem's bound (m g)²/n [N²]; equals ``cost`` without friction.
         theorem_gravity_dir: (d,) the closed-form direction: from the contact centroid through the COM.
         mu: the friction coefficient used, or None for unlimited friction (the theorem).
-        friction: the friction solution at the optimum (handplan.friction), or None.
+        friction: the friction solution at the optimum (handplan.core.friction), or None.
     """
 
     gravity_dir: Array
@@ -473,14 +473,14 @@ def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: 
         mu: Coulomb friction coefficient. None (default) assumes unlimited friction and pulling contacts,
             and uses the closed form: gravity from the contact centroid through the COM, V* = (m g)²/n.
             A number searches the attitudes for the least cost with friction cones and push-only fingers
-            (handplan.friction, which this call imports only then).
-        **friction_options: passed to :func:`handplan.friction.optimal_attitude_friction`.
+            (handplan.core.friction, which this call imports only then).
+        **friction_options: passed to :func:`handplan.core.friction.optimal_attitude_friction`.
 
     Returns:
         An :class:`AttitudeResult`.
     """
     if mu is not None:
-        from handplan.friction import optimal_attitude_friction
+        from handplan.core.friction import optimal_attitude_friction
 
         return optimal_attitude_friction(grasp, mu, **friction_options)
     if friction_options:

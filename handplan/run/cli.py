@@ -61,7 +61,7 @@ def _parse_points(text: str, what: str) -> np.ndarray:
 
 
 def _cmd_attitude(args: argparse.Namespace) -> int:
-    from handplan.statics import Grasp, optimal_attitude
+    from handplan.core.statics import Grasp, optimal_attitude
 
     p = _parse_points(args.contacts, "--contacts")
     normals = None if args.normals is None else _parse_points(args.normals, "--normals")
@@ -94,7 +94,7 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
 
 
 def _cmd_hands(args: argparse.Namespace) -> int:
-    from handplan.hands import hand_names, load_hand
+    from handplan.robot.hands import hand_names, load_hand
 
     rows = []
     for name in hand_names():
@@ -138,8 +138,8 @@ def _summary(result: Any) -> str:
 
 
 def _run_plan(job: Any, out: Path, html: bool, quiet: bool = False) -> int:
-    from handplan.planner import plan_job
-    from handplan.report import write_outputs
+    from handplan.run.planner import plan_job
+    from handplan.review.report import write_outputs
 
     result = plan_job(job)
     written = write_outputs(result, out, html_pages=html)
@@ -151,7 +151,7 @@ def _run_plan(job: Any, out: Path, html: bool, quiet: bool = False) -> int:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from handplan.jobs import load_job
+    from handplan.run.jobs import load_job
     from handplan.results import PlanResult, write_result
 
     out = Path(args.out)
@@ -165,7 +165,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from handplan.jobs import job_from_dict
+    from handplan.run.jobs import job_from_dict
 
     print("handplan demo: the Allegro hand holds a 6 cm, 200 g cube with thumb, index and middle (μ = 0.8)")
     job = job_from_dict(DEMO_JOB, source="demo job")
@@ -173,21 +173,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from handplan.paper import format_paper_table
+    from handplan.core.paper import format_paper_table
 
     print(format_paper_table())
     return EXIT_OK
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from handplan.scene import view
+    from handplan.review.scene import view
 
     view(Path(args.result), html=None if args.html is None else Path(args.html))
     return EXIT_OK
 
 
 def _cmd_batch(args: argparse.Namespace) -> int:
-    from handplan.batch import run_batch_cli
+    from handplan.run.batch import run_batch_cli
 
     return run_batch_cli(args)
 

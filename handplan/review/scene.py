@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike
 
 from handplan.errors import HandError, JobError
 from handplan.results import PlanResult, read_result
-from handplan.statics import DEFAULT_GRAVITY
+from handplan.core.statics import DEFAULT_GRAVITY
 
 __all__ = [
     "LOOPBACK",
@@ -225,7 +225,7 @@ def _object_geometry(spec: Mapping[str, Any]) -> tuple[Any, np.ndarray, float]:
     """Meshcat geometry of the object, its pose in O, and its bounding radius [m]."""
     import meshcat.geometry as mg
 
-    from handplan.objects import Box, Cylinder, Sphere, object_from_dict
+    from handplan.robot.objects import Box, Cylinder, Sphere, object_from_dict
 
     shape = object_from_dict(spec)
     X_OG = np.eye(4)
@@ -243,7 +243,7 @@ def _object_geometry(spec: Mapping[str, Any]) -> tuple[Any, np.ndarray, float]:
 
 
 def _package_dirs(result: PlanResult) -> list[str]:
-    from handplan.hands import erd_share_dir, load_hand
+    from handplan.robot.hands import erd_share_dir, load_hand
 
     dirs: list[str] = []
     if result.hand:
@@ -305,7 +305,7 @@ def _as_stl(path: str) -> str:
     DAE link (Panda, UR5) could not show its torque colour; the STL takes it. trimesh (with pycollada)
     reads the DAE with its scene transforms and units applied.
     """
-    from handplan._mesh_copies import converted_copy
+    from handplan.robot._mesh_copies import converted_copy
 
     try:
         return str(converted_copy(Path(path), ".stl"))
@@ -396,7 +396,7 @@ def build_scene(
         vis[NODES["object"]].set_transform(X_WO @ X_OG)
         nodes["object"] = NODES["object"]
     elif spec:
-        from handplan.objects import object_from_dict
+        from handplan.robot.objects import object_from_dict
 
         radius = float(object_from_dict(spec).bounding_radius)
 
@@ -643,7 +643,7 @@ def write_scene_html(result: PlanResult, path: str | Path, **options: Any) -> Pa
 
 
 # ---------------------------------------------------------------------------------------- live view
-_SERVER_CODE = "from handplan.scene import _run_loopback_server; _run_loopback_server()"
+_SERVER_CODE = "from handplan.review.scene import _run_loopback_server; _run_loopback_server()"
 
 
 def _run_loopback_server() -> None:

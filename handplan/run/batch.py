@@ -20,7 +20,7 @@ An *internal* error (an unexpected exception in the planner, i.e. a bug, or a wo
 planning the job) is not a result: it is reported, not written, so a re-run retries the job.
 
 Workers are long-lived processes (a ``spawn`` process pool, or Dask worker processes); the hand models
-that :func:`handplan.ik.get_hand_model` and the torque module cache per process are built once per
+that :func:`handplan.robot.ik.get_hand_model` and the torque module cache per process are built once per
 worker and reused by every job it plans.
 """
 
@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from handplan.errors import HandplanError, JobError
-from handplan.jobs import Job, job_from_dict, load_job
+from handplan.run.jobs import Job, job_from_dict, load_job
 from handplan.results import INVALID, STATUSES, PlanResult
 
 __all__ = [
@@ -90,7 +90,7 @@ class BatchJob:
         key: the record id: the job's id (JSONL), the file stem (folder), or ``line:<n>`` for a JSONL
             line without a usable id, or the file name for a second file with the same stem.
         source: where the job came from, ``file.jsonl:<line>`` or the job file's name.
-        job: the :class:`~handplan.jobs.Job`, or None when ``error`` is set.
+        job: the :class:`~handplan.run.jobs.Job`, or None when ``error`` is set.
         error: why the job could not be read (becomes an error record), or None.
     """
 
@@ -241,7 +241,7 @@ def _plan_chunk(items: Sequence[tuple[Job, str, str]]) -> list[_Outcome]:
 
 def _plan_entry(job: Job, key: str, source: str) -> _Outcome:
     """Plan one job in a worker process (module level so the pool and Dask can pickle it)."""
-    from handplan.planner import plan_job
+    from handplan.run.planner import plan_job
 
     try:
         result = plan_job(job)
@@ -380,7 +380,7 @@ def _init_worker(warm_jobs: Sequence[Job] = ()) -> None:
 
 def _warm_worker(warm_jobs: Sequence[Job] = ()) -> int:
     """Import the planner and plan ``warm_jobs`` once, so their hand models are cached; returns the pid."""
-    from handplan.planner import plan_job
+    from handplan.run.planner import plan_job
 
     for job in warm_jobs:
         with contextlib.suppress(Exception):
@@ -968,7 +968,7 @@ def run_batch(
 def run_batch_cli(args: Any) -> int:
     """Run ``handplan batch``: :func:`run_batch` on parsed arguments; print the summary; return the exit code.
 
-    ``args`` has ``jobs``, ``out``, ``workers``, ``engine`` and ``scheduler`` (see ``handplan.cli``).
+    ``args`` has ``jobs``, ``out``, ``workers``, ``engine`` and ``scheduler`` (see ``handplan.run.cli``).
     """
     if args.scheduler and args.engine != "dask":
         raise JobError("--scheduler needs --engine dask")

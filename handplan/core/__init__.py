@@ -1,0 +1,32 @@
+"""The math core: numpy and numba only, no Drake, Pinocchio or meshcat.
+
+- :mod:`~handplan.core.statics` — grasps, the closed-form optimal attitude (the theorem), batched;
+- :mod:`~handplan.core.friction` — friction cones, the contact-force solve and the attitude search;
+- :mod:`~handplan.core.quality` — the Ferrari–Canny ε and the weight margin;
+- :mod:`~handplan.core.paper` — the seed paper's cases and its errata, checked.
+"""
+
+from __future__ import annotations
+
+from handplan._lazy import lazy_getattr
+
+_NAMES = {
+    **dict.fromkeys(
+        (
+            "AttitudeResult",
+            "Grasp",
+            "contact_force_cost",
+            "min_norm_forces",
+            "optimal_attitude",
+            "optimal_attitude_batch",
+            "rotation_gravity_down",
+        ),
+        "handplan.core.statics",
+    ),
+    **dict.fromkeys(
+        ("FrictionSolution", "solve_contact_forces", "optimal_attitude_friction"), "handplan.core.friction"
+    ),
+    **dict.fromkeys(("epsilon_quality", "weight_margin"), "handplan.core.quality"),
+}
+__all__ = sorted(_NAMES)
+__getattr__ = lazy_getattr(__name__, _NAMES)
