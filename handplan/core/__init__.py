@@ -3,7 +3,8 @@
 - :mod:`~handplan.core.statics` — grasps, the closed-form optimal attitude (the theorem), batched;
 - :mod:`~handplan.core.friction` — friction cones, the contact-force solve and the attitude search;
 - :mod:`~handplan.core.quality` — the Ferrari–Canny ε and the weight margin;
-- :mod:`~handplan.core.paper` — the seed paper's cases and its errata, checked.
+- :mod:`~handplan.core.paper` — the seed paper's cases and its errata, checked;
+- :mod:`~handplan.core.sphere` — points on the sphere and circle, tangent bases (the direction searches' grids).
 """
 
 from __future__ import annotations
