@@ -25,6 +25,7 @@ from handplan.core.paper import (
     case_definitions,
     errata_checks,
     format_paper_table,
+    numerical_minimum,
     paper_cases,
     rectangle_contacts_fig1,
     rectangle_grasp_matrix_printed,
@@ -162,11 +163,46 @@ def test_the_papers_claimed_optima(results):
     assert math.isclose(model_V(EQUILATERAL, g3(0.7, 0.0)), W**2 / 3, rel_tol=1e-12)
 
 
-def test_numpy_fallback_agrees_with_scipy(results):
-    for r in paper_cases(use_scipy=False):
+def test_every_case_is_refined_by_scipy_to_the_closed_form(results):
+    # the numerical check is scipy's Nelder–Mead after the grid, and lands on the closed form's line
+    for r in results.values():
         assert r.agrees, r.case.key
-        assert "numpy" in r.numerical.method
-        assert line_angle(r.numerical.gravity_dir, results[r.case.key].gravity_dir) < 1e-5
+        assert "scipy Nelder–Mead" in r.numerical.method
+        assert line_angle(r.numerical.gravity_dir, r.gravity_dir) < 1e-5
+
+
+def _quadratic_form(A: np.ndarray):
+    return lambda G: np.einsum("bi,ij,bj->b", G, A, G)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_numerical_minimum_finds_the_least_eigenvector_of_a_quadratic_form(dim):
+    # min over unit ĝ of ĝᵀ A ĝ is A's least eigenvalue, at its eigenvector (±): numpy's eigh is the reference
+    rng = np.random.default_rng(11 + dim)
+    Q, _ = np.linalg.qr(rng.normal(size=(dim, dim)))
+    A = Q @ np.diag(np.linspace(1.0, 3.0, dim)) @ Q.T
+    res = numerical_minimum(_quadratic_form(A), dim)
+    w, v = np.linalg.eigh(A)
+    assert math.isclose(res.cost, w[0], rel_tol=1e-9)
+    assert line_angle(res.gravity_dir, v[:, 0]) < 1e-5
+    assert math.isclose(np.linalg.norm(res.gravity_dir), 1.0, rel_tol=1e-12)
+
+
+def test_numerical_minimum_on_a_great_circle_stays_on_it():
+    # with plane_normal k the minimum is over unit ĝ ⟂ k: A's least eigenvalue restricted to that plane
+    rng = np.random.default_rng(7)
+    M = rng.normal(size=(3, 3))
+    A = M @ M.T + np.eye(3)
+    k = np.array([0.3, -0.5, 0.8])
+    e1 = np.cross(k, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(k, e1) / np.linalg.norm(k)
+    E = np.column_stack([e1, e2])  # (3, 2) orthonormal basis of the plane ⟂ k
+    w, v = np.linalg.eigh(E.T @ A @ E)
+    res = numerical_minimum(_quadratic_form(A), 3, plane_normal=k)
+    assert abs(float(res.gravity_dir @ k)) < 1e-12
+    assert math.isclose(res.cost, w[0], rel_tol=1e-9)
+    assert line_angle(res.gravity_dir, E @ v[:, 0]) < 1e-5
 
 
 # --------------------------------------------------------------------------------------------- errata
