@@ -221,7 +221,7 @@ def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001
         p0 = 0.0
         p1 = 0.0
         p2 = 0.0
-        if r <= mu * s:
+        if r <= mu * s and s >= 0.0:  # inside (s ≥ 0 matters for μ = 0: the cone is the ray t = 0, s ≥ 0)
             p0, p1, p2 = s, a, c
             for k in range(d):
                 J[i, k, k] = 1.0

@@ -50,6 +50,7 @@ from handplan.statics import (
     AttitudeResult,
     Grasp,
     _unit_gravity_dir,
+    forces_push,
     grasp_matrix,
     paper_angles,
     rotation_gravity_down,
@@ -334,17 +335,32 @@ def _dual_newton(prob: _Problem, b: Array, lam0: Array | None = None) -> _RawSol
         return _RawSolution("optimal", x, lam, it)
     if status == K.INFEASIBLE:
         return _RawSolution(
-            "infeasible", None, lam, it, _certificate_reason(prob.grasp, prob.mu, prob.caps is not None, lam)
+            "infeasible", None, lam, it, _certificate_reason(prob.grasp, prob.mu, prob.caps, lam)
         )
     return _RawSolution("failed", None, None, it, _fail_reason(code))
 
 
-def _certificate_reason(g: Grasp, mu: float, capped: bool, y: Array) -> str:
+def _caps_text(caps: Array | None) -> str:
+    """The caps as a reason names them: "max_normal_force 0.01 N" (or one value per contact)."""
+    if caps is None:
+        return ""
+    if np.all(caps == caps[0]):
+        return f"max_normal_force {caps[0]:.4g} N"
+    return "max_normal_force [" + ", ".join(f"{c:.4g}" for c in caps) + "] N"
+
+
+def _mu_text(mu: float) -> str:
+    return "mu = 0 (frictionless: normal forces only)" if mu == 0.0 else f"mu = {mu:g}"
+
+
+def _certificate_reason(g: Grasp, mu: float, caps: Array | None, y: Array) -> str:
     d = g.dim
-    bound = "their caps" if capped else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
+    bound = (
+        f"their caps ({_caps_text(caps)})" if caps is not None else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
+    )
     # (uncapped: no forces of norm below that bound exist; see the comment above _RawSolution)
     return (
-        f"no contact forces inside the friction cones (mu = {mu:g}) with normal forces below {bound} "
+        f"no contact forces inside the friction cones ({_mu_text(mu)}) with normal forces below {bound} "
         f"balance the weight {g.weight:.4g} N: every allowed force has a non-positive component along the "
         f"wrench direction {np.round(y[:d], 4).tolist()} (force) / {np.round(y[d:], 4).tolist()} (moment/L) "
         "that holding the weight needs positive"
@@ -391,13 +407,13 @@ def _clarabel(prob: _Problem, b: Array) -> _RawSolution:
         x = np.einsum("nji,nj->ni", prob.R, fO)
         return _RawSolution("optimal", x, None, -1)
     if status in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded):
-        bound = "their caps" if prob.caps is not None else "any bound"
+        bound = f"their caps ({_caps_text(prob.caps)})" if prob.caps is not None else "any bound"
         return _RawSolution(
             "infeasible",
             None,
             None,
             -1,
-            f"no contact forces inside the friction cones (mu = {prob.mu:g}) with normal forces below "
+            f"no contact forces inside the friction cones ({_mu_text(prob.mu)}) with normal forces below "
             f"{bound} balance the weight {g.weight:.4g} N (Clarabel: {status.name})",
         )
     return _RawSolution("failed", None, None, -1, f"Clarabel returned {status.name}")
@@ -617,7 +633,7 @@ def solve_contact_forces(
             _frozen(lam),
         )
     if status == K.INFEASIBLE:
-        reason, solver_name = _certificate_reason(grasp, mu_, capped, lam), "dual_newton"
+        reason, solver_name = _certificate_reason(grasp, mu_, caps, lam), "dual_newton"
     else:
         reason, solver_name = _unbalanced_reason(grasp, g, mom), "equilibrium check"
     return FrictionSolution(
@@ -963,12 +979,15 @@ def optimal_attitude_friction(
             theorem_gravity_dir=_readonly(g_star),
             mu=mu_,
             friction=sol,
+            pushes=forces_push(grasp, sol.forces) if sol.feasible else None,
         )
 
     def infeasible(why: str) -> AttitudeResult:
         sol_star = _solve(prob, g_star, solver)
+        capped = "" if prob.caps is None else f" and {_caps_text(prob.caps)}"
         reason = (
-            f"no attitude is feasible with mu = {mu_:g}: {why}; at the theorem's direction: {sol_star.reason}"
+            f"no attitude is feasible with {_mu_text(mu_)}{capped}: {why}; at the theorem's direction: "
+            f"{sol_star.reason}"
         )
         return result(g_star, dataclasses.replace(sol_star, reason=reason))
 

@@ -39,10 +39,13 @@ __all__ = [
     "contact_force_cost",
     "contact_force_cost_batch",
     "equilibrium_residual",
+    "forces_in_cones",
+    "forces_push",
     "grasp_matrix",
     "gravity_dir_from_angles",
     "min_norm_forces",
     "min_norm_forces_batch",
+    "normal_forces",
     "optimal_attitude",
     "optimal_attitude_batch",
     "paper_angles",
@@ -57,6 +60,7 @@ COINCIDENT_TOL = 1e-9  # contacts whose spread is below this are one point [m]
 DEGENERATE_TOL = 1e-12  # a centroid closer to the COM than this (relative) makes every attitude optimal
 EQUILIBRIUM_TOL = 1e-9  # relative moment about a two-contact line that still counts as balanced [-]
 COLLINEAR_SCREEN = 1e-6  # e₂/tr² above this is certainly not collinear; below, the exact test decides [-]
+FORCE_SIGN_TOL = 1e-9  # a normal force above −tol·m g still pushes; a cone is exceeded beyond tol·m g [-]
 
 Array = NDArray[np.float64]
 
@@ -331,6 +335,42 @@ def equilibrium_residual(grasp: Grasp, gravity_dir: ArrayLike, forces: ArrayLike
     return w
 
 
+def normal_forces(grasp: Grasp, forces: ArrayLike) -> Array | None:
+    """f_n,i = −f_i·n_i [N] (n,): each force's component along the inward normal; None without normals."""
+    if grasp.normals is None:
+        return None
+    f = np.asarray(forces, dtype=float)
+    return _frozen(-np.einsum("ij,ij->i", f, grasp.normals))
+
+
+def forces_push(grasp: Grasp, forces: ArrayLike) -> bool | None:
+    """Whether every force (n, d) [N] on the object pushes: f_n,i = −f_i·n_i ≥ 0 for the outward normals n_i.
+
+    A fingertip can only push. Rounding of FORCE_SIGN_TOL·m g is allowed. None when the grasp has no normals
+    (the direction of a push is then unknown); False when a force is not finite.
+    """
+    fn = normal_forces(grasp, forces)
+    if fn is None:
+        return None
+    return bool(np.all(fn >= -FORCE_SIGN_TOL * grasp.weight))
+
+
+def forces_in_cones(grasp: Grasp, forces: ArrayLike, mu: float) -> bool | None:
+    """Whether every force (n, d) [N] pushes and stays in its Coulomb cone, ‖f_t,i‖ ≤ μ f_n,i.
+
+    f_t,i = f_i + f_n,i n_i is the tangential part. Rounding of FORCE_SIGN_TOL·m g is allowed; μ = 0 admits
+    normal forces only. None when the grasp has no normals; False when a force is not finite.
+    """
+    fn = normal_forces(grasp, forces)
+    if fn is None:
+        return None
+    assert grasp.normals is not None
+    f = np.asarray(forces, dtype=float)
+    ft = np.linalg.norm(f + fn[:, None] * grasp.normals, axis=1)
+    tol = FORCE_SIGN_TOL * grasp.weight
+    return bool(np.all(fn >= -tol) and np.all(ft <= float(mu) * np.maximum(fn, 0.0) + tol))
+
+
 def rotation_gravity_down(g_O: ArrayLike, yaw: float = 0.0) -> Array:
     """A rotation R_WO under which the object-frame direction g_O points straight down in W.
 
@@ -410,8 +450,13 @@ class AttitudeResult:
         angles: the paper's angles of gravity_dir [rad] (see :func:`paper_angles`).
         min_cost: the theorem's bound (m g)²/n [N²]; equals ``cost`` without friction.
         theorem_gravity_dir: (d,) the closed-form direction: from the contact centroid through the COM.
-        mu: the friction coefficient used, or None for unlimited friction (the theorem).
+        mu: the friction coefficient used, or None for the theorem alone (pulling forces allowed).
         friction: the friction solution at the optimum (handplan.friction), or None.
+        pushes: whether every force in ``forces`` pushes (has a non-negative component along the inward
+            normal, f_i·n_i ≤ 0 for the outward n_i: :func:`forces_push`). For the theorem this is
+            ĝ*·n_i ≥ 0 for every i: when it is False some finger would have to pull, which no fingertip
+            can. None when the grasp has no normals (nothing says which way is in), or when no forces
+            exist (an infeasible friction search).
     """
 
     gravity_dir: Array
@@ -424,6 +469,7 @@ class AttitudeResult:
     theorem_gravity_dir: Array
     mu: float | None = None
     friction: Any = None
+    pushes: bool | None = None
 
     @property
     def angle_from_theorem_rad(self) -> float:
@@ -444,6 +490,7 @@ class AttitudeResult:
             "theorem_gravity_dir_O": self.theorem_gravity_dir.tolist(),
             "angle_from_theorem_rad": self.angle_from_theorem_rad,
             "mu": self.mu,
+            "pushes": self.pushes,
         }
         if self.friction is not None and hasattr(self.friction, "to_dict"):
             out["friction"] = self.friction.to_dict()
@@ -470,10 +517,12 @@ def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: 
 
     Args:
         grasp: contacts (and, for friction, normals), mass and gravity.
-        mu: Coulomb friction coefficient. None (default) assumes unlimited friction and pulling contacts,
-            and uses the closed form: gravity from the contact centroid through the COM, V* = (m g)²/n.
-            A number searches the attitudes for the least cost with friction cones and push-only fingers
-            (handplan.friction, which this call imports only then).
+        mu: Coulomb friction coefficient. None (default) gives the theorem alone, the closed form for
+            forces of any direction (pulling included, friction unbounded): gravity from the contact
+            centroid through the COM, V* = (m g)²/n; the result's ``pushes`` says whether those forces
+            push (needs the grasp's normals). A number searches the attitudes for the least cost with
+            friction cones and push-only fingers (handplan.friction, which this call imports only then);
+            0 means frictionless contacts (normal forces only).
         **friction_options: passed to :func:`handplan.friction.optimal_attitude_friction`.
 
     Returns:
@@ -499,6 +548,7 @@ def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: 
         angles=paper_angles(g),
         min_cost=grasp.min_cost,
         theorem_gravity_dir=g,
+        pushes=forces_push(grasp, f),
     )
 
 

@@ -524,3 +524,94 @@ def test_bad_input_raises_grasp_error() -> None:
         solve_contact_forces(grasp, [0, 0, 0], 0.5)
     with pytest.raises(GraspError, match="mu must be"):
         optimal_attitude(grasp, mu=-1)
+
+
+# ------------------------------------------------------------------------------------------ frictionless
+
+
+# The README's grasp of a 6 cm cube: thumb on the +x face, index and middle on the −x face, all at z = 0.
+THUMB_VS_TWO = np.array([[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 0.0]])
+X_NORMALS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+
+
+@pytest.mark.parametrize("solver", ["auto", "clarabel"])
+def test_frictionless_forces_are_normal_pushes_only(solver: str) -> None:
+    """μ = 0 at gravity +x (the theorem's direction): only the thumb, below the object, can hold it.
+
+    Frictionless forces lie along ±x here. The moment about z of index and middle (y = ±0.015) cancels only
+    if they push equally, a ≥ 0 each, and the thumb then pushes W + 2a: the least cost is a = 0, thumb W,
+    cost W². (The theorem's equal shares W/3 each would need index and middle to pull.)
+    """
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    W = grasp.weight
+    sol = solve_contact_forces(grasp, [1.0, 0.0, 0.0], 0.0, solver=solver)
+    assert sol.feasible, sol.reason
+    assert_physical(grasp, [1.0, 0.0, 0.0], sol)
+    np.testing.assert_allclose(sol.normal_forces, [W, 0.0, 0.0], atol=1e-7 * W)
+    assert sol.cost == pytest.approx(W**2, rel=1e-7)
+
+
+def test_frictionless_attitude_rests_the_object_on_the_two_fingers() -> None:
+    """μ = 0: only gravity along ±x can be balanced; −x (resting on index and middle, W/2 each) costs W²/2,
+    +x (on the thumb alone) W², so the optimum is −x with normal forces (0, W/2, W/2)."""
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    W = grasp.weight
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert res.friction.feasible
+    np.testing.assert_allclose(res.gravity_dir, [-1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(res.friction.normal_forces, [0.0, W / 2, W / 2], atol=1e-7 * W)
+    np.testing.assert_allclose(np.linalg.norm(res.friction.tangential_forces, axis=1), 0.0, atol=1e-12)
+    assert res.cost == pytest.approx(W**2 / 2, rel=1e-9)
+    assert res.pushes is True
+    assert optimal_attitude(grasp).pushes is False  # the theorem's forces pull at index and middle
+
+
+def test_frictionless_box_squeezed_off_its_axis_cannot_be_held() -> None:
+    """Thumb at z = +2 cm, index and middle at z = −1 cm on the opposite face, μ = 0.
+
+    The forces lie along ±x, so only gravity along ±x could be balanced; their moment about y is
+    Σ a_i s_i z_i with s = −1 for the thumb and +1 for the others: −0.02 a_t − 0.01 (a_i + a_m) = 0 forces
+    every push a ≥ 0 to zero. No attitude can be held. The contact centroid is on the x axis, so the
+    theorem's equal shares lie exactly along the normals (index and middle pulling).
+    """
+    p = np.array([[0.03, 0.0, 0.02], [-0.03, 0.01, -0.01], [-0.03, -0.01, -0.01]])
+    grasp = Grasp(p, X_NORMALS, mass=0.2)
+    np.testing.assert_array_equal(optimal_attitude(grasp).gravity_dir, [1.0, 0.0, 0.0])
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert not res.friction.feasible
+    assert math.isinf(res.cost) and res.pushes is None
+    assert "frictionless" in res.friction.reason and "no attitude is feasible" in res.friction.reason
+    for g in ([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]):
+        assert not solve_contact_forces(grasp, g, 0.0).feasible
+        assert not solve_contact_forces(grasp, g, 0.0, solver="clarabel").feasible
+    # a little friction holds it: the cones let the fingers carry a moment
+    assert optimal_attitude_friction(grasp, 0.5).friction.feasible
+
+
+def test_frictionless_contacts_whose_normals_span_hold_the_object() -> None:
+    """Four pushes along −x, ∓y and +z on a box's faces, each line through the COM (μ = 0).
+
+    No push has a moment about the COM, so any pushes a_i ≥ 0 are in equilibrium when their sum is −W ĝ:
+    possible for every ĝ with g_x ≥ 0 and g_z ≤ 0, at cost W²(g_x² + g_y² + g_z²) = W² (each axis needs
+    |g_k| W from the pushes along it). At ĝ = −z the bottom finger carries W alone.
+    """
+    p = np.array([[0.03, 0.0, 0.0], [0.0, 0.03, 0.0], [0.0, -0.03, 0.0], [0.0, 0.0, -0.03]])
+    normals = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    grasp = Grasp(p, normals, mass=0.3)
+    W = grasp.weight
+    sol = solve_contact_forces(grasp, [0.0, 0.0, -1.0], 0.0)
+    assert sol.feasible
+    assert_physical(grasp, [0.0, 0.0, -1.0], sol)
+    np.testing.assert_allclose(sol.normal_forces, [0.0, 0.0, 0.0, W], atol=1e-7 * W)
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert res.friction.feasible and res.pushes is True
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert res.gravity_dir[0] >= -1e-9 and res.gravity_dir[2] <= 1e-9
+    assert res.cost == pytest.approx(W**2, rel=1e-9)
+
+
+def test_caps_are_named_in_the_reason() -> None:
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    res = optimal_attitude_friction(grasp, 0.5, max_normal_force=0.01)
+    assert not res.friction.feasible
+    assert "max_normal_force 0.01 N" in res.friction.reason

@@ -24,6 +24,7 @@ from handplan.statics import (
     contact_force_cost,
     contact_force_cost_batch,
     equilibrium_residual,
+    forces_in_cones,
     grasp_matrix,
     gravity_dir_from_angles,
     min_norm_forces,
@@ -501,6 +502,57 @@ def test_unbalanced_two_contact_direction_names_the_direction_and_the_feasible_p
 def test_friction_options_without_friction_are_rejected():
     with pytest.raises(GraspError, match="max_iter"):
         optimal_attitude(Grasp(GOOD3), max_iter=3)
+
+
+# ------------------------------------------------------------------------------- do the forces push?
+
+
+def rim_grasp(tilt_deg: float = 36.87) -> Grasp:
+    """Three fingertips under a rim at height 2 cm, radius 4 cm, 120° apart; normals tilted down and out:
+    n = sin(tilt) r̂ − cos(tilt) ẑ (0.6 r̂ − 0.8 ẑ at the default tilt of atan 0.75)."""
+    a = np.radians([90.0, 210.0, 330.0])
+    r_hat = np.column_stack([np.cos(a), np.sin(a), np.zeros(3)])
+    t = math.radians(tilt_deg)
+    return Grasp(0.04 * r_hat + [0, 0, 0.02], math.sin(t) * r_hat - [0, 0, math.cos(t)], mass=0.4)
+
+
+@PROPERTY
+@given(st.integers(3, 6), st.integers(0, 2**32 - 1), st.floats(0.02, 0.08))
+def test_on_a_sphere_about_the_com_the_theorems_forces_never_all_push(n, seed, r):
+    """Outward normals n_i = p_i/r: Σ ĝ*·n_i = −(c/‖c‖)·Σ p_i/r = −n‖c‖/r < 0, so some finger pulls."""
+    p = r * random_sphere(3, n, seed)
+    assume(well_conditioned(p))
+    grasp = Grasp(p, p / r, mass=0.3)
+    res = optimal_attitude(grasp)
+    assert res.pushes is False
+    outward = np.einsum("ij,ij->i", res.forces, p / r)  # f_i·n_i > 0: the force points out of the object
+    assert outward.max() > 0.0
+    assert forces_in_cones(grasp, res.forces, 10.0) is False
+
+
+def test_fingertips_under_a_rim_hold_the_theorems_attitude_by_pushing():
+    """ĝ* = −z (the centroid is on the z axis above the COM); each force W/3 up has f·n = −0.8 W/3 < 0.
+
+    Its tangential part is 0.6 W/3, so it fits a cone of μ ≥ 0.6/0.8 = 0.75 and no smaller one.
+    """
+    grasp = rim_grasp()
+    res = optimal_attitude(grasp)
+    np.testing.assert_allclose(res.gravity_dir, [0, 0, -1], atol=1e-12)
+    assert res.pushes is True
+    assert (np.einsum("ij,ij->i", res.forces, grasp.normals) < 0).all()
+    assert forces_in_cones(grasp, res.forces, 0.76) is True
+    assert forces_in_cones(grasp, res.forces, 0.74) is False
+    assert forces_in_cones(grasp, res.forces, 0.0) is False
+    # the rim turned up (normals up and out): the same equal shares would pull
+    up = Grasp(grasp.contacts, grasp.normals * [1, 1, -1], mass=0.4)
+    assert optimal_attitude(up).pushes is False
+
+
+def test_without_normals_nobody_knows_which_way_pushes():
+    res = optimal_attitude(Grasp(GOOD3))
+    assert res.pushes is None
+    assert res.to_dict()["pushes"] is None
+    assert forces_in_cones(Grasp(GOOD3), res.forces, 0.5) is None
 
 
 # ---------------------------------------------------------------------------------------- degenerate
