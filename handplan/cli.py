@@ -71,8 +71,9 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     if args.mu is not None and normals is None:
         raise JobError("--mu needs --normals (outward unit normals at the contacts, 'x,y,z; ...')")
     result = optimal_attitude(grasp, mu=args.mu)
+    theorem = result if args.mu is None else optimal_attitude(grasp)
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        print(json.dumps(result.to_dict() | {"theorem_pushes": theorem.pushes}, indent=2))
         return EXIT_OK
     g = result.gravity_dir
     print(f"contacts: {grasp.n} in {grasp.dim}D, mass {grasp.mass:g} kg")
@@ -83,6 +84,7 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
         "paper angles [deg]:     " + ", ".join(f"{k} = {np.degrees(v):.3f}" for k, v in result.angles.items())
     )
     print(f"cost V = Σ|f|²:         {result.cost:.6g} N²   (theorem V* = (mg)²/n = {result.min_cost:.6g} N²)")
+    print("the theorem's forces push: " + _pushes_text(grasp, theorem))
     if result.mu is not None:
         fr = result.friction
         print(f"friction μ = {result.mu:g}: " + ("feasible" if fr.feasible else f"infeasible: {fr.reason}"))
@@ -91,6 +93,20 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     for i, f in enumerate(result.forces):
         print(f"  {i}: [" + ", ".join(f"{x:+.4f}" for x in f) + "]")
     return EXIT_OK
+
+
+def _pushes_text(grasp: Any, theorem: Any) -> str:
+    """Whether the theorem's forces push, and which contacts would pull (normal force < 0)."""
+    from handplan.statics import normal_forces
+
+    if theorem.pushes is None:
+        return "unknown (give --normals, the outward normals, to check)"
+    if theorem.pushes:
+        return "yes (every force has a non-negative component along its inward normal)"
+    fn = normal_forces(grasp, theorem.forces)
+    assert fn is not None  # pushes is not None: the grasp has normals
+    pulls = ", ".join(f"{i} ({fn[i]:+.4g} N)" for i in range(grasp.n) if fn[i] < 0)
+    return f"no: contact(s) {pulls} would pull, which a fingertip cannot (normal force < 0)"
 
 
 def _cmd_hands(args: argparse.Namespace) -> int:
@@ -116,11 +132,27 @@ def _cmd_hands(args: argparse.Namespace) -> int:
 
 def _summary(result: Any) -> str:
     lines = [f"status: {result.status}" + (f" — {result.reason}" if result.reason else "")]
+    if result.mu is not None:
+        assumed = " (assumed: the job gives no friction)" if result.mu_assumed else ""
+        cap = ""
+        if result.friction and result.friction.get("max_normal_force_N"):
+            cap = f", normal forces ≤ {max(result.friction['max_normal_force_N']):.4g} N"
+        lines.append(f"friction: μ = {result.mu:g}{assumed}{cap}")
     if result.gravity_dir_O:
         g = ", ".join(f"{x:+.4f}" for x in result.gravity_dir_O)
         lines.append(
             f"attitude: gravity along [{g}] in O; cost {result.cost:.4g} N² (theorem V* {result.min_cost:.4g} N²)"
         )
+    if result.theorem_pushes is not None and result.theorem_gravity_dir_O:
+        g = ", ".join(f"{x:+.4f}" for x in result.theorem_gravity_dir_O)
+        fits = (
+            "push and fit the cones"
+            if result.theorem_in_cones
+            else "push but leave the cones"
+            if result.theorem_pushes
+            else "would pull at some finger"
+        )
+        lines.append(f"theorem: gravity along [{g}] in O; its forces {fits}")
     if result.ik.solver:
         ik = result.ik
         lines.append(
@@ -206,10 +238,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("attitude", help="the optimal attitude of contact points (no hand)")
     s.add_argument("--contacts", required=True, help="'x,y,z; x,y,z; ...' in the object frame at the COM [m]")
-    s.add_argument("--normals", help="outward unit normals 'x,y,z; ...' (needed with --mu)")
+    s.add_argument(
+        "--normals", help="outward unit normals 'x,y,z; ...' (needed with --mu; say whether the forces push)"
+    )
     s.add_argument("--mass", type=float, default=1.0, help="object mass [kg] (default 1)")
     s.add_argument("--gravity", type=float, default=9.81, help="gravity [m/s²] (default 9.81)")
-    s.add_argument("--mu", type=float, help="friction coefficient (default: unlimited friction, the theorem)")
+    s.add_argument(
+        "--mu",
+        type=float,
+        help="friction coefficient: search the attitudes with push-only fingers in their cones "
+        "(default: the theorem alone, pulling allowed)",
+    )
     s.add_argument("--json", action="store_true", help="print JSON")
     s.set_defaults(func=_cmd_attitude)
 

@@ -9,10 +9,13 @@ coefficient and planner options::
       thumb: [0.03, 0.0, 0.0]
       index: [-0.03, 0.015, 0.0]
       middle: [-0.03, -0.015, 0.0]
-    friction: 0.8                  # optional; omitted = unlimited friction (the theorem)
+    friction: 0.8                  # optional Coulomb μ; omitted: DEFAULT_MU, marked mu_assumed in the result
 
-Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are :class:`JobError` s
-that name the key and what is accepted. Hands and objects are validated by their own modules.
+Every plan works with a finite μ and fingers that only push: unlimited friction is no physical contact
+(docs/theory.md §9). Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are :class:`JobError` s
+that name the key and what is accepted, and so is an option that would do nothing (``object_yaw``
+without ``object_position``, ``ik.seed`` without restarts). Hands and objects are validated by their own
+modules.
 """
 
 from __future__ import annotations
@@ -26,19 +29,24 @@ from typing import Any
 from handplan.errors import HandplanError, JobError
 from handplan.strict_yaml import load_yaml
 
-__all__ = ["Job", "PlanOptions", "job_from_dict", "load_job", "load_yaml"]
+__all__ = ["DEFAULT_MU", "Job", "PlanOptions", "job_from_dict", "load_job", "load_yaml"]
 
 DEFAULT_CONTACT_TOLERANCE = 1e-3  # farthest a contact may be from the surface [m]
+# Coulomb μ assumed when a job gives none [-]: rubber or silicone fingertip pads on common plastic, wood,
+# metal or glass. GraspIt!'s material table (src/material.cpp, after the CRC handbook) gives rubber on
+# those solids a static μ of 1.0; half of it leaves a factor of 2 for hard, worn or dusty pads and smooth,
+# slightly greasy objects. docs/theory.md §9.
+DEFAULT_MU = 0.5
 
 JOB_KEYS = {
     "id": "a job identifier (batches)",
     "hand": "a hand name in robots/ or a path to a hand spec YAML",
     "object": "{shape: box|sphere|cylinder|mesh, size|file, mass, com}",
     "contacts": "finger -> [x, y, z] on the object surface, shape frame [m]",
-    "friction": "Coulomb friction coefficient μ ≥ 0, or omitted for unlimited friction",
-    "max_normal_force": "cap on each contact's normal force [N] (friction only)",
+    "friction": f"Coulomb friction coefficient μ ≥ 0 (0: frictionless; omitted: {DEFAULT_MU:g}, assumed)",
+    "max_normal_force": "cap on each contact's normal force [N]",
     "object_position": "[x, y, z] fixed position of the object frame in W [m] (default: free)",
-    "object_yaw": "fixed yaw of the object about W's z [rad] (default: free)",
+    "object_yaw": "fixed yaw of the object about W's z [rad], with object_position (default: free)",
     "contact_tolerance": "farthest a contact may be from the surface [m]",
     "effort_limits": "joint -> limit [N·m], overriding the hand spec",
     "ik": "{restarts: int, seed: int, collision: bool}",
@@ -69,13 +77,19 @@ class PlanOptions:
     """Planner options a job may set (all optional).
 
     Attributes:
-        max_normal_force: cap on each contact's normal force [N], friction only.
+        max_normal_force: cap on each contact's normal force [N] (every plan: μ is always finite).
         object_position: fixed position of O in W [m], or None for free.
-        object_yaw: fixed yaw of O about W's z [rad], or None for free.
+        object_yaw: fixed yaw of O about W's z [rad], or None for free; needs ``object_position`` (the
+            pose is then fixed: position and yaw).
         contact_tolerance: farthest a contact may be from the surface [m].
         effort_limits: joint → limit [N·m] overriding the hand spec.
-        ik_restarts: IK restarts after the first solve; ik_seed the random seed.
+        ik_restarts: IK restarts after the first solve; ik_seed the random seed of those restarts (a seed
+            other than the default needs ``ik_restarts`` ≥ 1: the first solve starts from the nominal
+            posture and draws nothing).
         collision: add the hand–object minimum-distance constraint where the geometry allows.
+
+    Raises:
+        JobError: an option that would do nothing with the others given (see above).
     """
 
     max_normal_force: float | None = None
@@ -87,6 +101,20 @@ class PlanOptions:
     ik_seed: int = 0
     collision: bool = True
 
+    def __post_init__(self) -> None:
+        if self.object_yaw is not None and self.object_position is None:
+            raise JobError(
+                f"object_yaw ({self.object_yaw!r} rad) fixes the object's yaw only together with "
+                "object_position (the object pose is then fixed); without it the yaw is left to the IK "
+                "and object_yaw would do nothing: give object_position too, or drop object_yaw"
+            )
+        if self.ik_restarts == 0 and self.ik_seed != PlanOptions.ik_seed:
+            raise JobError(
+                f"ik.seed ({self.ik_seed!r}) seeds the random IK restarts, and ik.restarts is 0: the only "
+                "solve starts from the nominal posture and the seed would do nothing; set ik.restarts ≥ 1, "
+                "or drop ik.seed"
+            )
+
 
 @dataclass(frozen=True)
 class Job:
@@ -96,7 +124,7 @@ class Job:
         hand: hand name or spec path (resolved by :func:`handplan.hands.load_hand`).
         object: the object spec dict (validated by :func:`handplan.objects.object_from_dict`).
         contacts: finger → (x, y, z) on the surface in the shape frame O [m], in the order written.
-        mu: friction coefficient or None.
+        mu: the job's friction coefficient, or None when it gives none (the plan then assumes DEFAULT_MU).
         options: :class:`PlanOptions`.
         id: job identifier (batches), or None.
         base_dir: folder relative paths (hand spec, mesh file) resolve against, or None.
@@ -153,11 +181,38 @@ def _int(key: str, value: Any, minimum: int = 0) -> int:
     return int(value)
 
 
+def _options(d: Mapping[str, Any], ik: Mapping[str, Any], effort: Mapping[str, Any]) -> PlanOptions:
+    """The job's planner options (JobError for a bad value or an option that would do nothing)."""
+    return PlanOptions(
+        max_normal_force=None
+        if d.get("max_normal_force") is None
+        else _number("max_normal_force", d["max_normal_force"], minimum=0.0, strict=True),
+        object_position=None
+        if d.get("object_position") is None
+        else _vector("object_position", d["object_position"]),  # type: ignore[arg-type]
+        object_yaw=None if d.get("object_yaw") is None else _number("object_yaw", d["object_yaw"]),
+        contact_tolerance=_number(
+            "contact_tolerance",
+            d.get("contact_tolerance", DEFAULT_CONTACT_TOLERANCE),
+            minimum=0.0,
+            strict=True,
+        ),
+        effort_limits={
+            str(j): _number(f"effort_limits.{j}", v, minimum=0.0, strict=True) for j, v in effort.items()
+        },
+        ik_restarts=_int("ik.restarts", ik.get("restarts", PlanOptions.ik_restarts)),
+        ik_seed=_int("ik.seed", ik.get("seed", PlanOptions.ik_seed)),
+        collision=ik.get("collision", PlanOptions.collision),
+    )
+
+
 def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job") -> Job:
     """Validate a job dict (from YAML, a JSON line or Python) into a :class:`Job`.
 
     Raises:
-        JobError: not a mapping, unknown or missing keys, wrong types, NaN, an empty contact set.
+        JobError: not a mapping, unknown or missing keys, wrong types, NaN, an empty contact set, or an
+            option that would do nothing (``object_yaw`` without ``object_position``, ``ik.seed`` with
+            ``ik.restarts: 0``).
     """
     if not isinstance(d, Mapping):
         raise JobError(f"{source} must be a mapping with keys {sorted(JOB_KEYS)}, got {type(d).__name__}")
@@ -195,27 +250,10 @@ def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job
     effort = d.get("effort_limits") or {}
     if not isinstance(effort, Mapping):
         raise JobError(f"{source}: effort_limits must be a mapping joint -> N·m, got {effort!r}")
-    options = PlanOptions(
-        max_normal_force=None
-        if d.get("max_normal_force") is None
-        else _number("max_normal_force", d["max_normal_force"], minimum=0.0, strict=True),
-        object_position=None
-        if d.get("object_position") is None
-        else _vector("object_position", d["object_position"]),  # type: ignore[arg-type]
-        object_yaw=None if d.get("object_yaw") is None else _number("object_yaw", d["object_yaw"]),
-        contact_tolerance=_number(
-            "contact_tolerance",
-            d.get("contact_tolerance", DEFAULT_CONTACT_TOLERANCE),
-            minimum=0.0,
-            strict=True,
-        ),
-        effort_limits={
-            str(j): _number(f"effort_limits.{j}", v, minimum=0.0, strict=True) for j, v in effort.items()
-        },
-        ik_restarts=_int("ik.restarts", ik.get("restarts", PlanOptions.ik_restarts)),
-        ik_seed=_int("ik.seed", ik.get("seed", PlanOptions.ik_seed)),
-        collision=ik.get("collision", PlanOptions.collision),
-    )
+    try:
+        options = _options(d, ik, effort)
+    except JobError as e:
+        raise JobError(f"{source}: {e}") from None
     job_id = d.get("id")
     if job_id is not None and not isinstance(job_id, str | int):
         raise JobError(f"{source}: id must be a string or integer, got {job_id!r}")

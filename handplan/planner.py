@@ -2,7 +2,8 @@
 
 The arrows of the pipeline (docs/architecture.md), and nothing else::
 
-    contacts on the surface → Grasp at the COM → attitude (theorem or friction search)
+    contacts on the surface → Grasp at the COM → attitude (the theorem where its forces fit the cones, else
+      the friction search; μ is always finite: the job's, or DEFAULT_MU, marked assumed)
       → Drake IK (X_WO, q, base pose) → forces in W → Pinocchio torques → PlanResult
 
 Malformed input raises a :class:`~handplan.errors.HandplanError`; a plan that fails (friction infeasible,
@@ -19,7 +20,7 @@ import numpy as np
 
 from handplan.errors import GraspError, HandError, JobError
 from handplan.hands import Hand, load_hand
-from handplan.jobs import Job, PlanOptions
+from handplan.jobs import DEFAULT_MU, Job, PlanOptions
 from handplan.objects import Shape, object_from_dict
 from handplan.results import (
     FRICTION_INFEASIBLE,
@@ -29,7 +30,7 @@ from handplan.results import (
     IKReport,
     PlanResult,
 )
-from handplan.statics import Grasp, optimal_attitude
+from handplan.statics import Grasp, forces_in_cones, optimal_attitude
 
 __all__ = ["plan", "plan_job", "resolve_job_hand"]
 
@@ -111,9 +112,11 @@ def plan(
         hand: a :class:`~handplan.hands.Hand`, a registered hand name or a hand spec path.
         obj: a :class:`~handplan.objects.Shape` or its job-file dict (``{shape: box, size: [...], mass}``).
         contacts: finger → contact point on the surface, in the shape frame O [m].
-        mu: Coulomb friction coefficient, or None for unlimited friction (the closed-form theorem).
+        mu: Coulomb friction coefficient ≥ 0 (0: frictionless, normal forces only), or None for
+            :data:`~handplan.jobs.DEFAULT_MU` (the result says ``mu_assumed``). Every plan has fingers that
+            only push, inside their cones: unlimited friction is no physical contact (docs/theory.md §9).
         options: :class:`~handplan.jobs.PlanOptions` (normal-force cap, fixed object pose, IK settings).
-        base_dir: folder that a mesh file path in ``obj`` is relative to.
+        base_dir: folder that a mesh file path in the ``obj`` mapping is relative to (not with a Shape).
 
     Returns:
         A :class:`~handplan.results.PlanResult` with status ok, friction_infeasible, ik_failed or
@@ -121,17 +124,25 @@ def plan(
 
     Raises:
         HandplanError: unknown hand or finger, malformed object, a contact off the surface, NaN, a finger
-            named twice, or contacts that do not make a prehensile grasp.
+            named twice, contacts that do not make a prehensile grasp, or an argument that would do
+            nothing (``base_dir`` with a Shape).
     """
     t0 = time.perf_counter()
     timing: dict[str, float] = {}
     options = options or PlanOptions()
+    if base_dir is not None and isinstance(obj, Shape):
+        raise JobError(
+            f"base_dir ({str(base_dir)!r}) resolves a mesh file path in an object mapping, but the object is "
+            f"an already loaded {type(obj).__name__}: it would do nothing; drop base_dir"
+        )
     hand = _as_hand(hand)
     shape = _as_object(obj, base_dir)
     if mu is not None and (
         not isinstance(mu, int | float) or isinstance(mu, bool) or not np.isfinite(mu) or mu < 0
     ):
-        raise GraspError(f"friction coefficient mu must be a finite number ≥ 0, got {mu!r}")
+        raise GraspError(f"friction coefficient mu must be a finite number ≥ 0 (0: frictionless), got {mu!r}")
+    mu_assumed = mu is None
+    mu_ = DEFAULT_MU if mu is None else float(mu)
     unknown = sorted(set(options.effort_limits) - set(hand.joint_names))
     if unknown:
         raise HandError(
@@ -141,7 +152,7 @@ def plan(
     p_OC, n_O = shape.check_contacts(p_raw, tol=options.contact_tolerance, names=list(fingers))
     com_O = np.asarray(shape.com_O, dtype=float)
     grasp = Grasp(p_OC - com_O, n_O, mass=shape.mass)
-    theorem = optimal_attitude(grasp)
+    theorem = optimal_attitude(grasp)  # pulling allowed: the bound every attitude's cost is measured against
     base: dict[str, Any] = dict(
         hand=hand.name,
         hand_urdf=str(hand.urdf),
@@ -153,39 +164,39 @@ def plan(
         normals_O=n_O,
         com_O=com_O,
         theorem_gravity_dir_O=theorem.gravity_dir,
-        mu=mu,
+        theorem_pushes=theorem.pushes,
+        theorem_in_cones=forces_in_cones(grasp, theorem.forces, mu_),
+        mu=mu_,
+        mu_assumed=mu_assumed,
         min_cost=grasp.min_cost,
         effort_limits=hand.effort_limits() | dict(options.effort_limits),
     )
 
-    # Attitude: the theorem, or the search with friction cones.
-    if mu is None:
-        attitude = theorem
-        f_O = np.asarray(attitude.forces)
-        friction = None
-    else:
-        friction_options: dict[str, Any] = {}
-        if options.max_normal_force is not None:
-            friction_options["max_normal_force"] = options.max_normal_force
-        attitude = optimal_attitude(grasp, mu=mu, **friction_options)
-        friction = attitude.friction
-        if friction is None or not friction.feasible:
-            timing["attitude"] = time.perf_counter() - t0
-            why = getattr(friction, "reason", "") or "no attitude admits forces inside the friction cones"
-            return PlanResult(
-                status=FRICTION_INFEASIBLE,
-                reason=why,
-                gravity_dir_O=attitude.gravity_dir.tolist(),
-                timing_s=timing,
-                **base,
+    # Attitude: pushing forces inside the cones (and under the caps). The search returns the theorem's
+    # attitude (or its antipode) at once when those forces fit, and otherwise searches from it.
+    friction_options: dict[str, Any] = {}
+    if options.max_normal_force is not None:
+        friction_options["max_normal_force"] = options.max_normal_force
+    attitude = optimal_attitude(grasp, mu=mu_, **friction_options)
+    friction = attitude.friction
+    if friction is None or not friction.feasible:
+        timing["attitude"] = time.perf_counter() - t0
+        why = getattr(friction, "reason", "") or "no attitude admits forces inside the friction cones"
+        if mu_assumed:
+            why += (
+                f" (mu = {DEFAULT_MU:g} was assumed: the job gives no friction; give `friction:` for "
+                "these fingertips and this object)"
             )
-        f_O = np.asarray(friction.forces)
+        return PlanResult(
+            status=FRICTION_INFEASIBLE,
+            reason=why,
+            gravity_dir_O=attitude.gravity_dir.tolist(),
+            timing_s=timing,
+            **base,
+        )
+    f_O = np.asarray(friction.forces)
     g_O = np.asarray(attitude.gravity_dir)
-    base.update(
-        gravity_dir_O=g_O,
-        cost=float(attitude.cost),
-        friction=None if friction is None else friction.to_dict(),
-    )
+    base.update(gravity_dir_O=g_O, cost=float(attitude.cost), friction=friction.to_dict())
     timing["attitude"] = time.perf_counter() - t0
 
     # Inverse kinematics (Drake).

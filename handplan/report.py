@@ -282,6 +282,14 @@ def _rows(pairs: Sequence[tuple[str, str]]) -> str:
     return "".join(f"<tr><th>{html.escape(k)}</th><td>{v}</td></tr>" for k, v in pairs)
 
 
+def _mu_text(result: PlanResult) -> str:
+    if result.mu is None:
+        return "—"
+    if result.mu == 0.0:
+        return "0 (frictionless: normal forces only)"
+    return _fmt(result.mu) + (" (assumed: the job gives no friction)" if result.mu_assumed else "")
+
+
 def _summary(result: PlanResult) -> str:
     status_cls = "ok" if result.ok else "fail"
     pairs: list[tuple[str, str]] = [
@@ -290,7 +298,7 @@ def _summary(result: PlanResult) -> str:
         ("hand", f"{html.escape(result.hand)} <small>{html.escape(result.hand_urdf)}</small>"),
         ("fingers", html.escape(", ".join(result.fingers)) or "—"),
         ("object", html.escape(", ".join(f"{k}: {v}" for k, v in result.object.items())) or "—"),
-        ("μ (friction)", "unlimited (theorem)" if result.mu is None else _fmt(result.mu)),
+        ("μ (friction)", _mu_text(result)),
     ]
     if len(result.gravity_dir_O):
         g = result.gravity_dir_O
@@ -305,6 +313,14 @@ def _summary(result: PlanResult) -> str:
             gc = np.asarray(result.gravity_dir_O, dtype=float)
             c = float(np.clip(gc @ gt / (np.linalg.norm(gc) * np.linalg.norm(gt)), -1.0, 1.0))
             off = f"; chosen is {math.degrees(math.acos(c)):.2f}° from it"
+        if result.theorem_pushes is not None:
+            off += (
+                "; its forces push and fit the cones"
+                if result.theorem_in_cones
+                else "; its forces push but leave the cones"
+                if result.theorem_pushes
+                else "; its forces would pull at some finger"
+            )
         pairs.append(("theorem: centroid → COM", f"{_vec(gt)} &nbsp; ({ang}){off}"))
     ratio = result.cost / result.min_cost if result.min_cost and math.isfinite(result.min_cost) else math.nan
     pairs.append(

@@ -80,8 +80,17 @@ class PlanResult:
         contacts_O: (n, 3) contact points on the surface, in O [m]; normals_O (n, 3) outward unit normals.
         com_O: (3,) centre of mass in O [m].
         gravity_dir_O: (3,) the chosen attitude: the direction gravity points, in O.
-        theorem_gravity_dir_O: (3,) the closed form's direction (equal to gravity_dir_O without friction).
-        mu: friction coefficient, or None for unlimited friction.
+        theorem_gravity_dir_O: (3,) the closed form's direction ĝ* (from the contact centroid through the
+            COM), always reported; gravity_dir_O is ĝ* (or −ĝ*, of equal cost) whenever those forces fit the
+            cones.
+        theorem_pushes: the theorem's own forces −m g ĝ*/n push at every contact (ĝ*·n_i ≥ 0 for the outward
+            normals n_i); False means some finger would have to pull. None when not computed (invalid
+            results, files from before this field).
+        theorem_in_cones: those forces also lie in the friction cones (each n_i within atan μ of ĝ*), so
+            the plan keeps the theorem's attitude and its cost (m g)²/n; None when not computed.
+        mu: the friction coefficient planned with (always finite; None only in invalid results and old files).
+        mu_assumed: True when the job gave no friction and ``mu`` is the default
+            :data:`handplan.jobs.DEFAULT_MU` (rubber fingertips on common objects).
         cost: Σ‖f_i‖² at the chosen attitude [N²]; min_cost the theorem's bound (m g)²/n [N²].
         X_WO: (4, 4) pose of O in W; base_X_W (4, 4) pose of the URDF root in W (fixed bases too).
         q: joint name → position [rad or m] of the hand's movable joints.
@@ -107,7 +116,10 @@ class PlanResult:
     com_O: list[float] = field(default_factory=list)
     gravity_dir_O: list[float] = field(default_factory=list)
     theorem_gravity_dir_O: list[float] = field(default_factory=list)
+    theorem_pushes: bool | None = None
+    theorem_in_cones: bool | None = None
     mu: float | None = None
+    mu_assumed: bool = False
     cost: float = math.nan
     min_cost: float = math.nan
     X_WO: list[list[float]] = field(default_factory=list)

@@ -72,6 +72,60 @@ def test_bad_input_exits_2_with_a_message_and_no_traceback(tmp_path, text, needl
     assert written["status"] == "invalid" and needle in written["reason"]
 
 
+def test_a_job_without_friction_is_planned_with_the_assumed_mu_and_pushing_fingers(tmp_path):
+    """The README's job without `friction`: before, index and middle pulled at −0.65 N and it was ok."""
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html")
+    assert p.returncode == EXIT_OK, p.stderr
+    assert "μ = 0.5 (assumed" in p.stdout and "its forces would pull" in p.stdout
+    d = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert d["mu"] == 0.5 and d["mu_assumed"] is True and d["theorem_pushes"] is False
+    R_WO = np.asarray(d["X_WO"])[:3, :3]
+    n_W = np.asarray(d["normals_O"]) @ R_WO.T
+    f_W = np.asarray(d["forces_W"])
+    fn = -(f_W * n_W).sum(axis=1)
+    ft = np.linalg.norm(f_W + fn[:, None] * n_W, axis=1)
+    assert (fn >= 0).all() and (ft <= 0.5 * fn + 1e-9).all(), (fn, ft)
+
+
+@pytest.mark.parametrize(
+    ("extra", "code", "needles"),
+    [
+        ("max_normal_force: 0.01\n", EXIT_PLAN_FAILED, ["friction_infeasible", "max_normal_force 0.01 N"]),
+        ("friction: 0.8\nmax_normal_force: 0.01\n", EXIT_PLAN_FAILED, ["max_normal_force 0.01 N"]),
+        ("object_yaw: 0.5\n", EXIT_INVALID, ["object_yaw (0.5 rad)", "object_position", "would do nothing"]),
+        ("ik: {restarts: 0, seed: 3}\n", EXIT_INVALID, ["ik.seed (3)", "would do nothing"]),
+    ],
+    ids=["cap-without-friction", "cap-with-friction", "yaw-without-position", "seed-without-restarts"],
+)
+def test_no_option_is_ignored(tmp_path, extra, code, needles):
+    """A cap is applied in every plan; an option that would do nothing is refused with exit 2 saying why."""
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB + extra)
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html")
+    assert p.returncode == code, (p.stdout, p.stderr)
+    assert "Traceback" not in p.stderr
+    written = json.loads((tmp_path / "out" / "result.json").read_text())
+    for needle in needles:
+        assert needle in p.stdout + p.stderr
+        assert needle in written["status"] + written["reason"]
+
+
+def test_frictionless_job_that_no_attitude_holds_exits_3(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(
+        JOB.replace("[0.03, 0.0, 0.0]", "[0.03, 0.0, 0.02]")
+        .replace("[-0.03, 0.015, 0.0]", "[-0.03, 0.01, -0.01]")
+        .replace("[-0.03, -0.015, 0.0]", "[-0.03, -0.01, -0.01]")
+        + "friction: 0\n"
+    )
+    code = main(["plan", str(job), "--out", str(tmp_path / "o"), "--no-html", "--quiet"])
+    assert code == EXIT_PLAN_FAILED
+    d = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert d["status"] == "friction_infeasible" and "frictionless" in d["reason"]
+
+
 def test_failed_plan_exits_3(tmp_path):
     job = tmp_path / "job.yaml"
     job.write_text(JOB + "effort_limits: {joint_1.0: 0.001}\n")
@@ -101,6 +155,23 @@ def test_attitude_json_matches_the_theorem():
     c = np.array([[0.03, 0, 0.01], [-0.03, 0.015, 0.01], [-0.03, -0.015, 0.01]]).mean(axis=0)
     assert np.allclose(d["gravity_dir_O"], -c / np.linalg.norm(c))
     assert d["cost_N2"] == pytest.approx((0.2 * 9.81) ** 2 / 3)
+
+
+def test_attitude_says_whether_the_theorems_forces_push():
+    """The README's contacts with their normals: index and middle would pull (−m g/3 = −0.654 N)."""
+    args = ["--contacts", "0.03,0,0; -0.03,0.015,0; -0.03,-0.015,0", "--normals", "1,0,0; -1,0,0; -1,0,0"]
+    p = run("attitude", *args, "--mass", "0.2")
+    assert p.returncode == EXIT_OK, p.stderr
+    assert "the theorem's forces push: no: contact(s) 1 (-0.654 N), 2 (-0.654 N) would pull" in p.stdout
+    d = json.loads(run("attitude", *args, "--mass", "0.2", "--json").stdout)
+    assert d["pushes"] is False and d["mu"] is None
+    assert np.allclose(d["gravity_dir_O"], [1, 0, 0])  # still the pure theorem
+    rim = "0,0.04,0.02; -0.034641,-0.02,0.02; 0.034641,-0.02,0.02"
+    normals = "0,0.6,-0.8; -0.519615,-0.3,-0.8; 0.519615,-0.3,-0.8"
+    p = run("attitude", "--contacts", rim, "--normals", normals)
+    assert "the theorem's forces push: yes" in p.stdout
+    p = run("attitude", "--contacts", rim)
+    assert "the theorem's forces push: unknown (give --normals" in p.stdout
 
 
 def test_attitude_rejects_bad_contacts_clearly():

@@ -29,7 +29,10 @@ def test_good_job_parses_in_written_order(tmp_path):
 
 
 def test_round_trip_of_the_job_form():
-    job = job_from_dict(load_yaml(GOOD) | {"id": "a1", "ik": {"restarts": 3}, "object_yaw": 0.5})
+    job = job_from_dict(
+        load_yaml(GOOD)
+        | {"id": "a1", "ik": {"restarts": 3, "seed": 4}, "object_position": [0, 0, 0.1], "object_yaw": 0.5}
+    )
     again = job_from_dict(job.to_dict())
     assert again == job
 
@@ -64,6 +67,23 @@ def test_bad_jobs_raise_job_error_naming_the_value(patch, needle):
         job_from_dict(d)
     assert needle in str(e.value)
     assert isinstance(e.value, HandplanError) and isinstance(e.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("patch", "needles"),
+    [
+        ({"object_yaw": 0.5}, ["object_yaw (0.5 rad)", "object_position", "would do nothing"]),
+        ({"ik": {"restarts": 0, "seed": 7}}, ["ik.seed (7)", "ik.restarts", "would do nothing"]),
+    ],
+    ids=["yaw-without-position", "seed-without-restarts"],
+)
+def test_an_option_that_would_do_nothing_is_refused_saying_why(patch, needles):
+    """Before, object_yaw without object_position and a seed without restarts were silently ignored."""
+    with pytest.raises(JobError) as e:
+        job_from_dict(load_yaml(GOOD) | patch, source="job.yaml")
+    assert str(e.value).startswith("job.yaml: ")
+    for needle in needles:
+        assert needle in str(e.value)
 
 
 def test_missing_key_and_malformed_yaml(tmp_path):

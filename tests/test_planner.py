@@ -1,7 +1,8 @@
 """plan() end to end on every registered hand, each ok result checked by physics it must satisfy.
 
 Independent checks (not handplan's own code paths): fingertip positions by a fresh Pinocchio model, the
-object's equilibrium from forces_W and its weight, torques recomputed with Drake's plant, JSON round trip.
+object's equilibrium from forces_W and its weight, pushes inside the cones (tests/physical_checks.py, also
+run on every ok plan of the suite by conftest.py), torques recomputed with Drake's plant, JSON round trip.
 """
 
 from __future__ import annotations
@@ -11,6 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from physical_checks import equilibrium_residual_W, force_violations, normal_and_tangential_W
 
 from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
 from handplan.hands import hand_names, load_hand
@@ -86,21 +90,12 @@ def test_gravity_points_along_the_chosen_direction(planned):
 
 def test_the_forces_hold_the_object(planned):
     _, result = planned
-    X_WO = np.asarray(result.X_WO)
+    force, moment = equilibrium_residual_W(result)
+    assert np.allclose(force, 0.0, atol=1e-6) and np.allclose(moment, 0.0, atol=1e-6)
     f_W = np.asarray(result.forces_W)
-    p_WC = np.asarray(result.contacts_O) @ X_WO[:3, :3].T + X_WO[:3, 3]
-    p_Wcom = X_WO[:3, :3] @ np.asarray(result.com_O) + X_WO[:3, 3]
-    weight = np.array([0.0, 0.0, -9.81 * result.object["mass"]])
-    assert np.allclose(f_W.sum(axis=0) + weight, 0.0, atol=1e-6)
-    assert np.allclose(np.cross(p_WC - p_Wcom, f_W).sum(axis=0), 0.0, atol=1e-6)
     assert sum(float(f @ f) for f in f_W) == pytest.approx(result.cost, rel=1e-9)
     assert result.cost >= result.min_cost * (1 - 1e-9)
-    if result.mu is not None:  # pushing forces inside the cones
-        n_W = np.asarray(result.normals_O) @ X_WO[:3, :3].T
-        fn = -(f_W * n_W).sum(axis=1)
-        ft = np.linalg.norm(f_W + fn[:, None] * n_W, axis=1)
-        assert (fn >= -1e-7).all()
-        assert (ft <= result.mu * fn + 1e-6).all()
+    assert force_violations(result) == []  # pushing, inside the cones
 
 
 def test_torques_agree_with_drake(planned):
@@ -157,20 +152,122 @@ def test_json_round_trip_of_a_real_result(planned, tmp_path):
     assert Path(d["hand_urdf"]).is_absolute() and Path(d["hand_urdf"]).exists()
 
 
-def test_frictionless_plan_uses_the_theorem():
+def test_a_job_without_friction_plans_pushing_fingers_with_an_assumed_mu():
+    """The README's job without `friction`: the theorem (gravity along +x in O, equal shares m g/3) would
+    have index and middle pull at −0.65 N. The plan assumes μ = 0.5 (docs/theory.md) and says so."""
     result = plan("allegro_right", BOX, ALLEGRO_CONTACTS)
     assert result.status == "ok", result.reason
-    assert result.cost == pytest.approx(result.min_cost, rel=1e-9)
+    assert result.mu == 0.5 and result.mu_assumed is True
+    fn, ft = normal_and_tangential_W(result)
+    assert (fn >= 0.0).all() and (ft <= 0.5 * fn + 1e-9).all(), (fn, ft)
+    # the theorem is still the reference, and reported as what it is
     c = np.asarray(result.contacts_O).mean(axis=0) - np.asarray(result.com_O)
-    assert np.allclose(result.gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
+    np.testing.assert_allclose(result.theorem_gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
+    n_O = np.asarray(result.normals_O)
+    assert (n_O @ np.asarray(result.theorem_gravity_dir_O)).min() < 0  # index and middle: ĝ*·n = −1
+    assert result.theorem_pushes is False and result.theorem_in_cones is False
+    # the bound (m g)²/n needs the equal shares at ±ĝ*; at −ĝ* the thumb would pull: it is not attained
+    assert result.cost > result.min_cost * (1 + 1e-6)
+    explicit = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.5)
+    assert explicit.mu_assumed is False and explicit.gravity_dir_O == result.gravity_dir_O
 
 
-def test_com_offset_moves_the_attitude():
-    """The theorem is about the COM, not the shape's centre: moving the COM turns the gravity direction."""
+def test_frictionless_plan_rests_the_cube_on_two_fingers():
+    """friction 0: forces along ±x only, so gravity along ±x; on index and middle (W/2 each, cost W²/2)
+    beats on the thumb alone (W, cost W²). Normal forces only, none pulling."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.0)
+    W = 9.81 * BOX["mass"]
+    assert result.status == "ok", result.reason
+    assert result.mu == 0.0 and result.mu_assumed is False
+    np.testing.assert_allclose(result.gravity_dir_O, [-1.0, 0.0, 0.0], atol=1e-9)
+    fn, ft = normal_and_tangential_W(result)
+    np.testing.assert_allclose(fn, [0.0, W / 2, W / 2], atol=1e-6 * W)
+    np.testing.assert_allclose(ft, 0.0, atol=1e-9 * W)
+    assert result.cost == pytest.approx(W**2 / 2, rel=1e-9)
+
+
+def test_frictionless_cube_squeezed_off_its_axis_is_friction_infeasible():
+    """friction 0, thumb at z = +2 cm against index and middle at z = −1 cm: pushes along ±x have a moment
+    about y that no pushes cancel (tests/test_friction.py), so no attitude can be held."""
+    contacts = {"thumb": [0.03, 0.0, 0.02], "index": [-0.03, 0.01, -0.01], "middle": [-0.03, -0.01, -0.01]}
+    result = plan("allegro_right", BOX, contacts, mu=0.0)
+    assert result.status == "friction_infeasible"
+    assert "frictionless" in result.reason and not result.q
+    assert result.theorem_pushes is False
+
+
+@pytest.mark.parametrize("mu", [None, 0.8])
+@pytest.mark.parametrize("cap", [0.01, 0.9])
+def test_the_normal_force_cap_is_honoured(mu, cap):
+    """Before, the cap was dropped without friction (0.65 N per finger against 0.01 N, status ok)."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu, options=PlanOptions(max_normal_force=cap))
+    if result.ok:
+        fn, _ = normal_and_tangential_W(result)
+        assert fn.max() <= cap * (1 + 1e-6), fn
+    else:
+        assert f"max_normal_force {cap:g} N" in result.reason, result.reason
+    if cap == 0.01:  # 3 fingers × (1 + μ) × 0.01 N ≪ the 1.96 N weight
+        assert result.status == "friction_infeasible"
+
+
+def test_the_theorems_attitude_is_kept_where_its_forces_fit_the_cones(tmp_path):
+    """A wide cone, apex down, held from under its slanted side: the normals point 27° off straight down,
+    within a cone of μ = 0.8 (38.7°) of the theorem's gravity direction, so its equal shares push inside the
+    cones and the plan keeps its attitude and the bound (m g)²/n."""
+    import trimesh
+
+    R, H = 0.04, 0.02  # [m] radius of the top, height: side normals atan(H/R) = 26.6° from vertical
+    cone = trimesh.creation.cone(radius=R, height=H, sections=64)
+    cone.apply_transform(trimesh.transformations.rotation_matrix(np.pi, [1, 0, 0]))  # apex down at z = −H
+    path = tmp_path / "cone.stl"
+    cone.export(path)
+    z = -0.004  # [m] contacts above the COM (at z = −H/4 = −5 mm) on the side, radius R(1 + z/H)
+    r = R * (1 + z / H)
+    a = np.radians([90.0, 210.0, 330.0])
+    contacts = {
+        f: [r * np.cos(t), r * np.sin(t), z] for f, t in zip(("thumb", "index", "middle"), a, strict=True)
+    }
+    obj = {"shape": "mesh", "file": str(path), "mass": 0.1}
+    result = plan("allegro_right", obj, contacts, 0.8)
+    assert result.status != "friction_infeasible", result.reason
+    g_star = np.asarray(result.theorem_gravity_dir_O)
+    n_O = np.asarray(result.normals_O)
+    angles = np.degrees(np.arccos(np.clip(n_O @ g_star, -1, 1)))
+    assert (angles < np.degrees(np.arctan(0.8))).all(), angles  # independent: each normal inside the cone
+    assert result.theorem_pushes is True and result.theorem_in_cones is True
+    np.testing.assert_allclose(result.gravity_dir_O, g_star, atol=1e-12)
+    assert result.cost == pytest.approx(result.min_cost, rel=1e-9)
+
+
+def test_com_offset_moves_the_theorems_attitude():
+    """The theorem is about the COM, not the shape's centre: moving the COM turns its gravity direction."""
     obj = dict(BOX, com=[0.0, 0.0, -0.02])
     result = plan("allegro_right", obj, ALLEGRO_CONTACTS)
     c = np.asarray(result.contacts_O).mean(axis=0) - np.array([0.0, 0.0, -0.02])
-    assert np.allclose(result.gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
+    assert np.allclose(result.theorem_gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    dy=st.lists(st.floats(-0.01, 0.01), min_size=3, max_size=3),
+    dz=st.lists(st.floats(-0.02, 0.02), min_size=3, max_size=3),
+    mu=st.sampled_from([None, 0.0, 0.3, 0.8, 2.0]),
+)
+def test_every_ok_plan_pushes_inside_its_cones_and_holds_the_object(dy, dz, mu):
+    """Thumb against index and middle on a cube, slid along their faces, any friction (none = assumed)."""
+    contacts = {
+        "thumb": [0.03, dy[0], dz[0]],
+        "index": [-0.03, 0.015 + dy[1], dz[1]],
+        "middle": [-0.03, -0.015 + dy[2], dz[2]],
+    }
+    result = plan("allegro_right", BOX, contacts, mu, options=PlanOptions(ik_restarts=3))
+    assert result.mu is not None and (result.mu_assumed is (mu is None))
+    if not result.ok:
+        assert result.reason
+        return
+    assert force_violations(result) == []
+    if result.theorem_in_cones:  # then the theorem's attitude (or its antipode, of equal cost) is kept
+        assert result.cost == pytest.approx(result.min_cost, rel=1e-9)
 
 
 # ------------------------------------------------------------------------------ failures are results
@@ -247,6 +344,17 @@ def test_bad_mu_and_unknown_override_joint():
         plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=-0.2)
     with pytest.raises(HandError, match="joint_99"):
         plan("allegro_right", BOX, ALLEGRO_CONTACTS, options=PlanOptions(effort_limits={"joint_99": 1.0}))
+
+
+def test_an_option_that_would_do_nothing_is_refused():
+    with pytest.raises(JobError, match="object_yaw .* only together with object_position"):
+        plan("allegro_right", BOX, ALLEGRO_CONTACTS, options=PlanOptions(object_yaw=0.3))
+    with pytest.raises(JobError, match="ik.seed"):
+        plan("allegro_right", BOX, ALLEGRO_CONTACTS, options=PlanOptions(ik_restarts=0, ik_seed=3))
+    from handplan.objects import object_from_dict
+
+    with pytest.raises(JobError, match="base_dir .* would do nothing"):
+        plan("allegro_right", object_from_dict(BOX), ALLEGRO_CONTACTS, base_dir=".")
 
 
 def test_object_position_is_honoured_by_a_fixed_base_hand():

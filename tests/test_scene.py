@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import urllib.request
 import xml.etree.ElementTree as ET
@@ -13,6 +14,7 @@ from viewer_results import allegro_box_result, panda_pinch_result
 
 from handplan.results import write_result
 from handplan.scene import (
+    MIN_ARROW_LENGTH,
     NODES,
     nice_force_scale,
     scene_commands,
@@ -48,6 +50,14 @@ def _material(set_object_cmd) -> dict:
 @pytest.fixture(scope="module")
 def result():
     return allegro_box_result()
+
+
+def _loaded(result, scale: float) -> list[str]:
+    """The fingers whose force is drawn: an arrow shorter than MIN_ARROW_LENGTH (a zero force) is not."""
+    f_W = np.asarray(result.forces_W)
+    return [
+        f for f, v in zip(result.fingers, f_W, strict=True) if np.linalg.norm(v) * scale >= MIN_ARROW_LENGTH
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +108,11 @@ def test_one_arrow_per_contact_of_length_f_times_scale_along_f(result, scene):
     arrows = sorted(
         p.rsplit("/", 1)[1] for p in nodes if re.fullmatch(re.escape(PREFIX + NODES["forces"]) + r"/[^/]+", p)
     )
-    assert arrows == sorted(result.fingers)
+    loaded = _loaded(result, info.force_scale)
+    assert arrows == sorted(loaded) and len(loaded) >= 2  # (the default plan rests the cube on two fingers)
     for k, finger in enumerate(result.fingers):
+        if finger not in loaded:
+            continue
         base = f"{PREFIX}{NODES['forces']}/{finger}"
         shaft = _geometry(nodes[base + "/shaft"]["set_object"])
         head = _geometry(nodes[base + "/head"]["set_object"])
@@ -131,14 +144,18 @@ def test_weight_arrow_and_the_theorem_line(result, scene):
     for point in (com_W, c_W):
         d = point - mid
         assert np.linalg.norm(d - (d @ u) * u) < 1e-9
-    # at the theorem's attitude gravity (−z in W) runs along that line
-    if result.mu is None:
+    # at the theorem's attitude (or its antipode) gravity (−z in W) runs along that line
+    if abs(np.asarray(result.gravity_dir_O) @ np.asarray(result.theorem_gravity_dir_O)) > 1 - 1e-12:
         assert abs(u @ [0, 0, -1]) == pytest.approx(1.0, abs=1e-3)
 
 
 def test_friction_cones_only_with_mu(result, scene):
-    _, _, nodes = scene
-    assert not any(p.startswith(PREFIX + NODES["cones"]) for p in nodes)
+    # every plan has a finite μ (here the assumed 0.5); a result file without one has no cones to draw
+    _, info, nodes = scene
+    assert info.cones and result.mu == 0.5
+    no_mu, no_mu_info = scene_page(dataclasses.replace(result, mu=None))
+    assert not no_mu_info.cones
+    assert not any(p.startswith(PREFIX + NODES["cones"]) for p in _by_path(scene_commands(no_mu)))
     mu = 0.7
     page, info = scene_page(allegro_box_result(mu))
     nodes_mu = _by_path(scene_commands(page))
@@ -269,6 +286,6 @@ def test_view_writes_the_scene_of_a_result_file(result, tmp_path):
     out = view(path, html=tmp_path / "scene.html")
     nodes = _by_path(scene_commands(out.read_text()))
     assert PREFIX + NODES["object"] in nodes
-    assert sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4) == len(
-        result.fingers
-    )
+    _, info = scene_page(result)
+    drawn = sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4)
+    assert drawn == len(_loaded(result, info.force_scale))
