@@ -534,8 +534,7 @@ THUMB_VS_TWO = np.array([[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 
 X_NORMALS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
 
 
-@pytest.mark.parametrize("solver", ["auto", "clarabel"])
-def test_frictionless_forces_are_normal_pushes_only(solver: str) -> None:
+def test_frictionless_forces_are_normal_pushes_only() -> None:
     """μ = 0 at gravity +x (the theorem's direction): only the thumb, below the object, can hold it.
 
     Frictionless forces lie along ±x here. The moment about z of index and middle (y = ±0.015) cancels only
@@ -544,11 +543,12 @@ def test_frictionless_forces_are_normal_pushes_only(solver: str) -> None:
     """
     grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
     W = grasp.weight
-    sol = solve_contact_forces(grasp, [1.0, 0.0, 0.0], 0.0, solver=solver)
-    assert sol.feasible, sol.reason
-    assert_physical(grasp, [1.0, 0.0, 0.0], sol)
-    np.testing.assert_allclose(sol.normal_forces, [W, 0.0, 0.0], atol=1e-7 * W)
-    assert sol.cost == pytest.approx(W**2, rel=1e-7)
+    for solver in ("auto", "clarabel"):  # the purpose-built solver, and the reference
+        sol = solve_contact_forces(grasp, [1.0, 0.0, 0.0], 0.0, solver=solver)
+        assert sol.feasible, sol.reason
+        assert_physical(grasp, [1.0, 0.0, 0.0], sol)
+        np.testing.assert_allclose(sol.normal_forces, [W, 0.0, 0.0], atol=1e-7 * W)
+        assert sol.cost == pytest.approx(W**2, rel=1e-7)
 
 
 def test_frictionless_attitude_rests_the_object_on_the_two_fingers() -> None:

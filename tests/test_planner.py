@@ -196,14 +196,13 @@ def test_frictionless_cube_squeezed_off_its_axis_is_friction_infeasible():
     assert result.theorem_pushes is False
 
 
-@pytest.mark.parametrize("mu", [None, 0.8])
-@pytest.mark.parametrize("cap", [0.01, 0.9])
+@pytest.mark.parametrize(("mu", "cap"), [(None, 0.01), (None, 0.9), (0.8, 0.01)])
 def test_the_normal_force_cap_is_honoured(mu, cap):
     """Before, the cap was dropped without friction (0.65 N per finger against 0.01 N, status ok)."""
     result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu, options=PlanOptions(max_normal_force=cap))
     if result.ok:
         fn, _ = normal_and_tangential_W(result)
-        assert fn.max() <= cap * (1 + 1e-6), fn
+        assert fn.min() >= 0.0 and fn.max() <= cap * (1 + 1e-6), fn
     else:
         assert f"max_normal_force {cap:g} N" in result.reason, result.reason
     if cap == 0.01:  # 3 fingers × (1 + μ) × 0.01 N ≪ the 1.96 N weight

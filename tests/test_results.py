@@ -85,3 +85,17 @@ def test_reading_bad_result_files(tmp_path):
     p.write_text(json.dumps({"status": "ok", "colour": "red"}))
     with pytest.raises(JobError, match=r"unknown keys in plan result: \['colour'\]"):
         read_result(p)
+
+
+def test_result_files_from_before_the_friction_fields_still_read():
+    """Files written before every plan had a finite μ lack mu_assumed, theorem_pushes, theorem_in_cones."""
+    d = _result().to_dict()
+    assert d["mu_assumed"] is False and d["theorem_pushes"] is None and d["theorem_in_cones"] is None
+    for key in ("mu_assumed", "theorem_pushes", "theorem_in_cones"):
+        del d[key]
+    back = PlanResult.from_dict(d)
+    assert back.mu_assumed is False and back.theorem_pushes is None and back.theorem_in_cones is None
+    full = PlanResult.from_dict(
+        _result().to_dict() | {"mu": 0.5, "mu_assumed": True, "theorem_pushes": False}
+    )
+    assert full.mu == 0.5 and full.mu_assumed is True and full.theorem_pushes is False
