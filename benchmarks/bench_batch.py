@@ -1,13 +1,14 @@
 """Batch throughput: grasps/s with 1 and 2 local worker processes (warm), and the Dask engine.
 
-    .venv/bin/python benchmarks/bench_batch.py            # mixed, closed-form-only and Dask runs
+    .venv/bin/python benchmarks/bench_batch.py            # mixed, no-friction-given and Dask runs
     .venv/bin/python benchmarks/bench_batch.py --smoke    # 40 mixed jobs, local engine only
 
 Jobs: real plans (``handplan.planner.plan_job``) of a 6 cm cube held by the TriFinger and by the Allegro
 hand, contact points moved a little per job (so no two jobs are the same), IK seeded per job. The
-"mixed" set has friction (the attitude search with friction cones) on half the jobs; the
-"closed form only" set has none: ~4 ms jobs, where the parent's per-result work (unpickle, write,
-fsync) and the round trip to the workers weigh most.
+"mixed" set gives friction (μ = FRICTION_MU) on half the jobs and none (μ = 0.5 assumed) on the others;
+the "no friction given" set gives it on none: ~5 ms jobs, where the parent's per-result work (unpickle,
+write, fsync) and the round trip to the workers weigh most. Every job runs the attitude search with
+friction cones (a plan always has a finite μ).
 
 Timed part: ``run_batch`` from the first submission to the last result, on *warm* workers — the pool
 is started and each worker has planned one job of each hand (so its Drake plant and Pinocchio model
@@ -35,7 +36,7 @@ SPEEDUP_TARGET = 1.8  # 2 workers vs 1 on 2 cores [-]
 FULL_JOBS = 960  # ~10 s of work for one worker: long enough that start and tail effects stay small
 ROUNDS = 8  # alternating 1-worker / 2-worker rounds the jobs are split into
 SMOKE_JOBS = 40
-CHEAP_JOBS_FACTOR = 1  # the closed-form-only run has this many times the jobs of the mixed one
+CHEAP_JOBS_FACTOR = 1  # the no-friction-given run has this many times the jobs of the mixed one
 CUBE_M = 0.06  # cube edge [m]
 CUBE_MASS_KG = 0.1
 FRICTION_MU = 1.0
@@ -45,8 +46,8 @@ MIXED_FRICTION_EVERY = 2  # half the jobs with friction: the "typical" mix
 def make_jobs(n: int, friction_every: int = 0) -> list[BatchJob]:
     """n real jobs, alternating TriFinger and Allegro, each with slightly different contacts.
 
-    Every ``friction_every``-th pair of jobs has friction (μ = FRICTION_MU: the attitude search with
-    friction cones, ~0.5 ms more than the closed form); 0 means none.
+    Every ``friction_every``-th pair of jobs gives friction (μ = FRICTION_MU); the others give none, so
+    the planner assumes μ = 0.5; 0 means no job gives it.
     """
     h = CUBE_M / 2
     entries = []
@@ -170,7 +171,7 @@ def run(smoke: bool) -> list[dict]:
         if not smoke:
             cheap = make_jobs(CHEAP_JOBS_FACTOR * n)
             res_c = bench_local(cheap, folder, "cheap", rounds)
-            rows.append(speedup_row("closed form only (~4 ms jobs)", res_c, len(cheap), rounds))
+            rows.append(speedup_row("no friction given (~5 ms jobs)", res_c, len(cheap), rounds))
             dask = bench_dask(mixed, 2, folder)
             rows.append(
                 {

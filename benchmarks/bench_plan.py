@@ -86,7 +86,7 @@ def run(smoke: bool = False) -> list[dict]:
         raise AssertionError(f"handplan demo failed: {p.stderr}")
     return [
         {
-            "benchmark": f"plan() warm, allegro, no friction [grasps/s] ({ok}/{len(jobs)} ok)",
+            "benchmark": f"plan() warm, allegro, no friction given (μ = 0.5 assumed) [grasps/s] ({ok}/{len(jobs)} ok)",
             "ours": rate,
             "baseline": 1.0 / cold,
             "ratio": rate * cold,

@@ -1,11 +1,12 @@
 """Where plan()'s time goes: per-stage medians from PlanResult.timing_s, and the hottest functions.
 
-    .venv/bin/python benchmarks/profile_plan.py              # 100 warm plans with and without friction
+    .venv/bin/python benchmarks/profile_plan.py              # 100 warm plans, friction given or not
     .venv/bin/python benchmarks/profile_plan.py --plans 20 --top 15
 
 The grasps are bench_plan's (the demo's contacts slid by up to 5 mm). Stages: "attitude" (contact checks,
-the closed form, the friction search when μ is set), "ik" (Drake: program set-up, SNOPT, the collision
-re-check, forward-kinematics verification), "torques" (Pinocchio) and "rest" (the result's assembly).
+the closed form, the friction search with the job's μ or the assumed 0.5), "ik" (Drake: program set-up,
+SNOPT, the collision re-check, forward-kinematics verification), "torques" (Pinocchio) and "rest" (the
+result's assembly).
 Then cProfile's top functions by own time over the same plans. Not a benchmark: no baseline, no ratio.
 """
 
@@ -39,7 +40,7 @@ def stage_table(jobs: list[dict], mu: float | None) -> str:
             [t.get(s, 0.0) for s in STAGES] + [t["total"] - sum(t.get(s, 0.0) for s in STAGES), t["total"]]
         )
     med = 1e3 * np.median(np.array(rows), axis=0)
-    label = "no friction" if mu is None else f"μ = {mu:g}"
+    label = "no friction given (μ = 0.5 assumed)" if mu is None else f"μ = {mu:g}"
     cells = " | ".join(f"{m:.2f}" for m in med)
     return f"| {label} | {cells} | {1e3 / med[-1]:.0f} |"
 
@@ -69,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     for mu in (None, 0.8):
         print(stage_table(jobs, mu))
     for mu in (None, 0.8):
-        print(f"\ncProfile, {'no friction' if mu is None else f'μ = {mu:g}'}, {len(jobs)} plans:")
+        print(f"\ncProfile, {'μ = 0.5 assumed' if mu is None else f'μ = {mu:g}'}, {len(jobs)} plans:")
         print(hot_functions(jobs, mu, args.top))
     return 0
 
