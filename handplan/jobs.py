@@ -12,10 +12,10 @@ coefficient and planner options::
     friction: 0.8                  # optional Coulomb μ; omitted: DEFAULT_MU, marked mu_assumed in the result
 
 Every plan works with a finite μ and fingers that only push: unlimited friction is no physical contact
-(docs/theory.md §9). Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are :class:`JobError` s
-that name the key and what is accepted, and so is an option that would do nothing (``object_yaw``
-without ``object_position``, ``ik.seed`` without restarts). Hands and objects are validated by their own
-modules.
+(docs/theory.md §9). Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are
+:class:`JobError` s that name the key and what is accepted, and so is an option that would do nothing
+(``object_yaw`` without ``object_position``, ``ik.seed`` without restarts). Hands and objects are
+validated by their own modules.
 """
 
 from __future__ import annotations
