@@ -1,4 +1,4 @@
-"""Test settings shared by every test module."""
+"""Test settings shared by every test module, and the physical check of every ok plan."""
 
 from __future__ import annotations
 

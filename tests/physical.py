@@ -5,8 +5,8 @@ Nothing here calls handplan's IK, torque or friction code: the hand is rebuilt w
 re-derived:
 
 - FK: each tip centre sits at X_WO (p_OC + r n_O) (r the tip radius), the object at its planned attitude;
-- equilibrium: Σ f_W + m g_W = 0 and Σ (p_WC − p_Wcom) × f_W = 0;
-- cones: every force pushes (f·(−n_W) ≥ 0) and ‖f_t‖ ≤ μ f_n, with a finite μ;
+- the forces (tests/physical_checks.py): Σ f_W + m g_W = 0 and Σ (p_WC − p_Wcom) × f_W = 0; every force
+  pushes (f·(−n_W) ≥ 0), ‖f_t‖ ≤ μ f_n with a finite μ, and stays under its cap;
 - torques: τ = g(q) + Σ Jᵢᵀ fᵢ (J at the contact point) equals the result's torques and is within limits;
 - no penetration: non-tip link geometry at most 1 mm inside the object, no two links (not joined by a joint,
   not already overlapping in the zero pose) more than 1 mm inside each other.
@@ -22,12 +22,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from physical_checks import force_violations
 
 GRAVITY = 9.81  # [m/s²], the planner's convention (W's z up)
 PENETRATION_ALLOWED_M = 1e-3  # a link may be at most this far inside the object or another link [m]
 TIP_POSITION_TOL_M = 2e-4  # FK tip centre against its planned position [m]
 ATTITUDE_TOL_RAD = 2e-3  # planned gravity direction against −z_W [rad]
-FORCE_REL_TOL = 1e-5  # equilibrium and cone residuals, relative to m g [-]
 TORQUE_ABS_TOL = 1e-6  # recomputed against reported torques [N·m]
 TORQUE_REL_TOL = 1e-4  # [-]
 
@@ -93,9 +93,7 @@ def _distance(geom_model: Any, geom_data: Any, a: int, b: int) -> float:
 
     req, res = coal.DistanceRequest(), coal.DistanceResult()
     ga, gb = geom_model.geometryObjects[a].geometry, geom_model.geometryObjects[b].geometry
-    return float(
-        coal.distance(ga, geom_data.oMg[a], gb, geom_data.oMg[b], req, res)
-    )
+    return float(coal.distance(ga, geom_data.oMg[a], gb, geom_data.oMg[b], req, res))
 
 
 def _object_geometry(obj: dict[str, Any]) -> tuple[Any, np.ndarray]:
@@ -152,22 +150,16 @@ def check_plan(result: Any) -> list[str]:
     issues: list[str] = []
     if not result.ok:
         return issues
-    mu = result.mu
-    if mu is None or not math.isfinite(mu):
-        issues.append(f"an ok plan needs a finite friction coefficient, got mu={mu!r}")
-        return issues
+    if result.mu is None or not math.isfinite(result.mu):
+        return force_violations(result)
     n_f = len(result.fingers)
     X_WO = np.asarray(result.X_WO, dtype=float)
     R_WO = X_WO[:3, :3]
     p_OC = np.asarray(result.contacts_O, dtype=float).reshape(n_f, 3)
     n_O = np.asarray(result.normals_O, dtype=float).reshape(n_f, 3)
-    com_O = np.asarray(result.com_O, dtype=float)
     f_W = np.asarray(result.forces_W, dtype=float).reshape(n_f, 3)
-    mass = float(result.object["mass"])
-    mg = mass * GRAVITY
     p_WC = p_OC @ R_WO.T + X_WO[:3, 3]
     n_W = n_O @ R_WO.T
-    p_Wcom = R_WO @ com_O + X_WO[:3, 3]
 
     # Attitude: the planned gravity direction is W's −z.
     g_W = R_WO @ np.asarray(result.gravity_dir_O, dtype=float)
@@ -175,24 +167,8 @@ def check_plan(result: Any) -> list[str]:
     if tilt > ATTITUDE_TOL_RAD:
         issues.append(f"gravity_dir_O is {tilt:.3g} rad from −z_W at X_WO")
 
-    # Equilibrium of the object.
-    F = f_W.sum(axis=0) + mass * GRAVITY * np.array([0.0, 0.0, -1.0])
-    M = np.cross(p_WC - p_Wcom, f_W).sum(axis=0)
-    if np.linalg.norm(F) > FORCE_REL_TOL * mg:
-        issues.append(f"force balance residual {np.linalg.norm(F):.3g} N (m g = {mg:.3g} N)")
-    scale = mg * max(np.linalg.norm(p_OC - com_O, axis=1).max(), 1e-3)
-    if np.linalg.norm(M) > FORCE_REL_TOL * scale:
-        issues.append(f"moment balance residual {np.linalg.norm(M):.3g} N·m about the COM")
-
-    # Friction cones, unilateral.
-    for i, finger in enumerate(result.fingers):
-        fn = float(-f_W[i] @ n_W[i])
-        ft = float(np.linalg.norm(f_W[i] + fn * n_W[i]))
-        tol = FORCE_REL_TOL * mg
-        if fn < -tol:
-            issues.append(f"finger {finger!r} pulls: normal force {fn:.3g} N")
-        if ft > mu * max(fn, 0.0) + tol:
-            issues.append(f"finger {finger!r} leaves its cone: |f_t| {ft:.3g} N > μ f_n = {mu * fn:.3g} N")
+    # Forces: push, in their cones and caps, in equilibrium (tests/physical_checks.py).
+    issues += force_violations(result)
 
     # The hand: FK, torques, penetration.
     floating = result.wrist_wrench_W is not None
