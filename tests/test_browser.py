@@ -1,4 +1,8 @@
-"""The scene and the report in a real browser: headless Chromium draws the hand and logs no errors."""
+"""The scene and the report in a real browser: headless Chromium draws the hand and logs no errors.
+
+Playwright drives the system's Chromium (tests/browser_pages.py); with none found these tests skip, and
+under CI they fail.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser_pages import chromium_or_skip, launch, render
 from viewer_results import allegro_box_result
 
-from handplan.browser import find_chromium, render_page, screenshot
 from handplan.report import write_report
 from handplan.scene import write_scene_html
 
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(find_chromium() is None, reason="no Chromium found (apt-get install chromium)"),
-]
+pytestmark = pytest.mark.slow
 SIZE = (960, 640)
 DIFF_LEVEL = 40  # a pixel differs when a channel differs by more than this [0–255]
 
@@ -33,6 +34,12 @@ def _centre(img: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
+def browser():
+    with launch(chromium_or_skip()) as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
 def pages(tmp_path_factory):
     d = tmp_path_factory.mktemp("pages")
     r = allegro_box_result()
@@ -44,10 +51,10 @@ def pages(tmp_path_factory):
     }
 
 
-def test_scene_draws_the_hand_and_logs_no_errors(pages):
+def test_scene_draws_the_hand_and_logs_no_errors(browser, pages):
     d = pages["dir"]
-    full = screenshot(pages["full"], d / "full.png", size=SIZE)
-    bare = screenshot(pages["no_hand"], d / "bare.png", size=SIZE)
+    full = render(browser, pages["full"], d / "full.png", size=SIZE)
+    bare = render(browser, pages["no_hand"], d / "bare.png", size=SIZE)
     assert full.errors == [] and bare.errors == [], full.errors + bare.errors
     a, b = _centre(_png_rgb(full.png)), _centre(_png_rgb(bare.png))
     differs = (np.abs(a - b) > DIFF_LEVEL).any(axis=-1)
@@ -61,17 +68,23 @@ def test_scene_draws_the_hand_and_logs_no_errors(pages):
     assert coloured(a) > 0.01 > coloured(b) + 0.005
 
 
-def test_report_renders_without_errors(pages):
-    run = screenshot(pages["report"], pages["dir"] / "report.png", size=(1280, 2400))
+def test_report_renders_without_errors(browser, pages):
+    run = render(browser, pages["report"], pages["dir"] / "report.png", size=(1280, 2400))
     assert run.errors == [], run.errors
     assert run.title.startswith("handplan report")
     img = _png_rgb(run.png)
     assert (np.abs(img.astype(int) - 255) > DIFF_LEVEL).any(axis=-1).mean() > 0.05  # not a blank page
 
 
-def test_console_errors_are_caught(tmp_path):
+def test_console_errors_are_caught(browser, tmp_path):
+    """What the pages' tests rely on: a console error, an uncaught exception and a failed load are errors."""
     page = tmp_path / "bad.html"
-    page.write_text("<html><body><script>console.error('boom'); undefinedFunction();</script></body></html>")
-    run = render_page(page, settle_s=0.2)
+    page.write_text(
+        "<html><body><img src='missing.png'>"
+        "<script>console.error('boom'); undefinedFunction();</script></body></html>"
+    )
+    run = render(browser, page, settle_ms=200)
     texts = [m.text for m in run.errors]
-    assert any("boom" in t for t in texts) and any("undefinedFunction" in t for t in texts)
+    assert any("boom" in t for t in texts), texts
+    assert any("undefinedFunction" in t for t in texts), texts
+    assert any("missing.png" in t for t in texts), texts
