@@ -31,7 +31,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/run.py
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check handplan tests benchmarks examples
+	$(VENV)/bin/ruff check handplan tests benchmarks examples tools
 	$(VENV)/bin/mypy handplan
 
 clean:

@@ -1,7 +1,7 @@
 name: trifinger
 description: >
   TriFinger (edu): three 3-joint finger_edu fingers hanging from a fixed frame at 0/120/240 deg about
-  the arena's vertical axis (z), composed by robots/compose.py into trifinger.urdf. The root link's
+  the arena's vertical axis (z), composed by tools/compose.py into trifinger.urdf. The root link's
   origin is the arena centre on the floor (z = 0). Tip links are the centres of the 9.5 mm fingertip
   spheres (measured from finger_edu's lower_link.stl). The URDF's effort limit (1000) is a placeholder;
   the real platform's motors give about 0.36 N·m at the joint.

@@ -2,7 +2,7 @@ name: ur5_allegro
 description: >
   Universal Robots UR5 (joint-limited variant, +-pi) on a fixed base carrying the Allegro right hand on
   its tool0 flange (5 mm adapter; palm base on the flange, fingers along tool0's z axis), composed by
-  robots/compose.py into ur5_allegro.urdf. Same four fingers as allegro_right. Arm effort limits are
+  tools/compose.py into ur5_allegro.urdf. Same four fingers as allegro_right. Arm effort limits are
   the URDF's (150 N·m base/shoulder/elbow, 28 N·m wrists, as the UR5 datasheet); the hand's joints use
   0.7 N·m instead of the URDF's 15 N·m placeholder.
 urdf: ur5_allegro.urdf

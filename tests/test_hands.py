@@ -222,7 +222,9 @@ def test_effort_limits_override_placeholders():
 
 # -------------------------------------------------------------------------------------- composed URDFs
 def test_composed_urdfs_have_no_absolute_paths_and_are_up_to_date():
-    for urdf in robots_dir().glob("*.urdf"):
+    urdfs = sorted(robots_dir().glob("*.urdf"))
+    assert {u.name for u in urdfs} >= {"trifinger.urdf", "panda.urdf", "ur5_allegro.urdf"}, urdfs
+    for urdf in urdfs:
         text = urdf.read_text()
         root = ET.fromstring(text)
         for elem in root.iter():
@@ -232,7 +234,7 @@ def test_composed_urdfs_have_no_absolute_paths_and_are_up_to_date():
                     assert not Path(value).is_absolute() and "file://" not in value, (urdf.name, value)
                     assert value.startswith("package://example-robot-data/") or "://" not in value
         assert str(erd_share_dir()) not in text and "site-packages" not in text
-    subprocess.run([sys.executable, str(REPO / "robots" / "compose.py"), "--check"], check=True)
+    subprocess.run([sys.executable, str(REPO / "tools" / "compose.py"), "--check"], check=True)
 
 
 def test_trifinger_layout_matches_the_platform():
