@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from handplan.errors import GraspError
@@ -133,52 +133,73 @@ def test_2d_grasp_matches_clarabel() -> None:
 # ------------------------------------------------------------------------------------------ random grasps
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    seed=st.integers(0, 10_000),
-    n=st.integers(2, 5),
-    mu=st.floats(0.0, 1.5),
-    gx=st.floats(-1, 1),
-    gy=st.floats(-1, 1),
-    gz=st.floats(-1, 1),
-    capped=st.booleans(),
-)
-def test_dual_newton_agrees_with_clarabel_and_cvxpy(seed, n, mu, gx, gy, gz, capped) -> None:
-    """The purpose-built solver, Drake+Clarabel and an independent cvxpy formulation give one answer."""
-    g = np.array([gx, gy, gz])
-    if np.linalg.norm(g) < 1e-3:
-        g = np.array([0.0, 0.0, -1.0])
-    grasp = random_grasp(seed, n)
-    if grasp.rank_deficient:  # put gravity in the balanced plane
-        axis = np.cross(*grasp.contacts)
-        g = g - (g @ axis) / (axis @ axis) * axis
+AGREEMENT_FEASIBLE_DRAWS = 40  # feasible draws compared force by force against both references
+MIN_FEASIBLE_SHARE = 0.1  # of the non-degenerate draws; measured 0.37–0.47 (40 of 86–109 draws)
+
+
+def test_dual_newton_agrees_with_clarabel_and_cvxpy() -> None:
+    """The purpose-built solver, Drake+Clarabel and an independent cvxpy formulation give one answer.
+
+    Every draw checks that the three agree on feasibility. Only a feasible draw compares forces and costs,
+    so hypothesis draws until AGREEMENT_FEASIBLE_DRAWS of them have been compared (``assume`` rejects the
+    infeasible and the degenerate ones), and the tally afterwards requires that it got there, with at least
+    MIN_FEASIBLE_SHARE of the draws feasible: a strategy that drew mostly infeasible grasps would otherwise
+    pass having compared no forces at all.
+    """
+    tally = {"drawn": 0, "feasible": 0}
+
+    @settings(
+        max_examples=AGREEMENT_FEASIBLE_DRAWS,
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    )
+    @given(
+        seed=st.integers(0, 10_000),
+        n=st.integers(2, 5),
+        mu=st.floats(0.0, 1.5),
+        gx=st.floats(-1, 1),
+        gy=st.floats(-1, 1),
+        gz=st.floats(-1, 1),
+        capped=st.booleans(),
+    )
+    def agree(seed, n, mu, gx, gy, gz, capped) -> None:
+        g = np.array([gx, gy, gz])
         if np.linalg.norm(g) < 1e-3:
-            return
-    caps = 2.0 * grasp.weight if capped else None
-    ours = solve_contact_forces(grasp, g, mu, caps)
-    ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
-    cvx = _cvxpy_solve(grasp, g, mu, caps)
-    W = grasp.weight
-    if not ours.feasible == ref.feasible == (cvx is not None):
-        # Only at the edge of feasibility (e.g. μ ≈ 1e-7 on a grasp that needs friction), where holding
-        # would take ~1e5+ weights: interior-point answers there are not solutions (their residual shows
-        # it) and our certificate excludes forces below 1e6 weights.
-        assert not ours.feasible, "dual Newton found forces the references call infeasible"
-        for f in [ref.forces if ref.feasible else None, cvx]:
-            if f is not None:
-                residual = float(np.linalg.norm(equilibrium_residual(grasp, g, f)))
-                assert np.abs(f).max() >= 1e4 * W or residual >= 1e-6 * W
-        return
-    if not ours.feasible:
-        return
-    assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
-    # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
-    assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
-    assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
-    np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
-    np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
-    # friction cost ≥ frictionless (min-norm) cost at the same attitude
-    assert ours.cost >= float((min_norm_forces(grasp, g) ** 2).sum()) * (1 - 1e-9)
+            g = np.array([0.0, 0.0, -1.0])
+        grasp = random_grasp(seed, n)
+        if grasp.rank_deficient:  # put gravity in the balanced plane
+            axis = np.cross(*grasp.contacts)
+            g = g - (g @ axis) / (axis @ axis) * axis
+            assume(np.linalg.norm(g) >= 1e-3)  # gravity normal to that plane: no direction left to test
+        tally["drawn"] += 1
+        caps = 2.0 * grasp.weight if capped else None
+        ours = solve_contact_forces(grasp, g, mu, caps)
+        ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
+        cvx = _cvxpy_solve(grasp, g, mu, caps)
+        W = grasp.weight
+        if not ours.feasible == ref.feasible == (cvx is not None):
+            # Only at the edge of feasibility (e.g. μ ≈ 1e-7 on a grasp that needs friction), where holding
+            # would take ~1e5+ weights: interior-point answers there are not solutions (their residual shows
+            # it) and our certificate excludes forces below 1e6 weights.
+            assert not ours.feasible, "dual Newton found forces the references call infeasible"
+            for f in [ref.forces if ref.feasible else None, cvx]:
+                if f is not None:
+                    residual = float(np.linalg.norm(equilibrium_residual(grasp, g, f)))
+                    assert np.abs(f).max() >= 1e4 * W or residual >= 1e-6 * W
+        assume(ours.feasible)  # the infeasible draw was checked above; it does not count as compared
+        tally["feasible"] += 1
+        assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
+        # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
+        assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
+        assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
+        np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
+        np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
+        # friction cost ≥ frictionless (min-norm) cost at the same attitude
+        assert ours.cost >= float((min_norm_forces(grasp, g) ** 2).sum()) * (1 - 1e-9)
+
+    agree()
+    assert tally["feasible"] >= AGREEMENT_FEASIBLE_DRAWS, f"only {tally['feasible']} feasible draws compared"
+    assert tally["feasible"] >= MIN_FEASIBLE_SHARE * tally["drawn"], f"mostly infeasible draws: {tally}"
 
 
 def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
