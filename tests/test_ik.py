@@ -233,6 +233,8 @@ def test_bad_input_raises():
 
 def test_collision_on_trifinger_excludes_only_the_touching_links():
     """finger_edu's tip is part of its lower link's mesh: that link may touch, the others must keep out."""
+    from pydrake.geometry import Role
+
     hand = load_hand("trifinger")
     model = ik.get_hand_model(hand, Box((0.065, 0.065, 0.065)))
     for f in hand.fingers:
@@ -248,10 +250,16 @@ def test_collision_on_trifinger_excludes_only_the_touching_links():
     query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
     touching = {g for f in hand.fingers for g in model.tip_geometry[f]}
     obj = set(model.object_geometry_ids)
-    for pair in query.ComputeSignedDistancePairwiseClosestPoints(0.01):
+    others = set(query.inspector().GetAllGeometryIds(Role.kProximity)) - obj - touching
+    assert obj and others
+    # every pair the query does not filter, at any distance: each other link must be among them, apart
+    checked = set()
+    for pair in query.ComputeSignedDistancePairwiseClosestPoints():
         ids = {pair.id_A, pair.id_B}
         if ids & obj and not ids & touching:
             assert pair.distance >= -1e-4
+            checked |= ids - obj
+    assert checked == others  # no link but the touching ones is excluded from collision with the object
 
 
 def test_model_cache_is_bounded_and_reuses_models():

@@ -99,6 +99,7 @@ def test_weight_margin_random_grasp_by_bisection() -> None:
     dirs /= np.linalg.norm(dirs, axis=1)[:, None]
     grasp = Grasp(0.05 * dirs + [0.005, -0.004, 0.003], dirs, mass=0.5)
     caps = np.array([5.0, 6.0, 7.0, 8.0])
+    bisected = 0
     for g in rng.normal(size=(10, 3)):
         if not solve_contact_forces(grasp, g, 0.7).feasible:
             assert not weight_margin(grasp, g, 0.7, caps).feasible
@@ -107,6 +108,8 @@ def test_weight_margin_random_grasp_by_bisection() -> None:
         assert wm.feasible
         assert solve_contact_forces(grasp.with_mass(wm.max_mass_kg * 0.999), g, 0.7, caps).feasible
         assert not solve_contact_forces(grasp.with_mass(wm.max_mass_kg * 1.001), g, 0.7, caps).feasible
+        bisected += 1
+    assert bisected >= 5  # all 10 attitudes hold this grasp: an all-infeasible run would check no margin
 
 
 def test_quality_bad_input() -> None:
