@@ -404,6 +404,22 @@ def _clarabel(prob: _Problem, b: Array) -> _RawSolution:
     status = result.get_solution_result()
     if result.is_success():
         fO = result.GetSolution(f).reshape((n, d))
+        # Clarabel's "solved" is judged by its own scaled tolerances: check equilibrium, cones and caps here.
+        residual = float(np.abs(S * (G @ fO.reshape(-1)) - b).max())
+        fn = -np.einsum("ij,ij->i", fO, normals)
+        ft = np.linalg.norm(fO + fn[:, None] * normals, axis=1)
+        worst = max(residual, float(np.max(-fn)), float(np.max(ft - prob.mu * fn)))
+        if prob.caps_scaled is not None:
+            worst = max(worst, float(np.max(fn - prob.caps_scaled)))
+        if worst > FEASIBLE_TOL:
+            return _RawSolution(
+                "failed",
+                None,
+                None,
+                -1,
+                f"Clarabel's answer misses equilibrium or its cones by {worst:.2g} m g (tolerance "
+                f"{FEASIBLE_TOL:g})",
+            )
         x = np.einsum("nji,nj->ni", prob.R, fO)
         return _RawSolution("optimal", x, None, -1)
     if status in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded):

@@ -636,3 +636,19 @@ def test_caps_are_named_in_the_reason() -> None:
     res = optimal_attitude_friction(grasp, 0.5, max_normal_force=0.01)
     assert not res.friction.feasible
     assert "max_normal_force 0.01 N" in res.friction.reason
+
+
+@pytest.mark.parametrize("seed", [37, 39])
+def test_a_feasible_answer_balances_the_weight_even_when_clarabel_says_solved(seed):
+    # Near-frictionless (μ = 1e-5) grasps where the Newton solve gives up and Clarabel reports success with
+    # forces ~1800 weights that miss equilibrium by ~4e-4 m g: such an answer must not be called feasible.
+    grasp = random_grasp(seed, 4)
+    sol = solve_contact_forces(grasp, [0.0, 0.0, -1.0], 1e-5)
+    if sol.feasible:
+        f = np.asarray(sol.forces)
+        net = f.sum(axis=0) + grasp.weight * np.array([0.0, 0.0, -1.0])
+        moment = np.cross(grasp.contacts, f).sum(axis=0)
+        assert np.linalg.norm(net) <= 1e-6 * grasp.weight
+        assert np.linalg.norm(moment) <= 1e-6 * grasp.weight * np.abs(grasp.contacts).max()
+    else:
+        assert sol.reason
