@@ -44,6 +44,7 @@ from handplan.errors import ObjectError
 __all__ = [
     "DEFAULT_CONTACT_TOL",
     "DEFAULT_MASS",
+    "MESH_FORMATS",
     "SHAPES",
     "Box",
     "Cylinder",
@@ -51,6 +52,7 @@ __all__ = [
     "Shape",
     "Sphere",
     "object_from_dict",
+    "resolve_mesh_path",
 ]
 
 DEFAULT_MASS = 0.1  # [kg] mass of an object when none is given: a typical small hand-held object
@@ -61,6 +63,8 @@ DEGENERATE_AREA = 1e-18  # [m²] triangles with a smaller area are dropped from 
 PRIMITIVE_MESH_SECTIONS = 64  # facets around a cylinder in as_trimesh()
 PRIMITIVE_MESH_SUBDIVISIONS = 3  # icosphere subdivisions of a sphere in as_trimesh()
 M_PER_MM = 1e-3  # [m/mm]
+COM_OUTSIDE_TOL = 1e-6  # [m] a given com may lie this far outside the shape (rounding), no farther
+MESH_FORMATS = ("OBJ", "STL", "PLY", "OFF")  # the mesh file formats handplan documents (trimesh reads more)
 
 SHAPES = ("box", "sphere", "cylinder", "mesh")
 _PRIMITIVE_KEYS = ("shape", "size", "mass", "com")
@@ -187,7 +191,22 @@ class Shape(ABC):
             com = _readonly(self._centroid())
         else:
             com = _vector3(self.com_O, f"{self.shape} com [m]")
+            outside = self._outside_hull(com)
+            if outside > COM_OUTSIDE_TOL:
+                hull = " (its convex hull)" if self.shape == "mesh" else ""
+                raise ObjectError(
+                    f"{self.shape} com = {np.round(com, 6).tolist()} m lies {outside / M_PER_MM:.1f} mm outside "
+                    f"the {self.shape}{hull}; the centre of mass of a solid lies within its convex hull, so "
+                    f"give com inside the object (shape frame O [m]) or omit it for the volume centroid"
+                )
         object.__setattr__(self, "com_O", com)
+
+    def _outside_hull(self, p_OQ: np.ndarray) -> float:
+        """How far [m] the point Q (3,) lies outside the shape's convex hull (0 inside or on it).
+
+        Box, sphere and cylinder are convex: their signed distance; a mesh overrides this with its hull.
+        """
+        return max(float(self._sd(np.asarray(p_OQ, dtype=float).reshape(1, 3))[0]), 0.0)
 
     # ---- public queries ----
     def signed_distance(self, p_OQ: Any) -> float | np.ndarray:
@@ -671,10 +690,24 @@ class Mesh(Shape):
         object.__setattr__(self, "scale", _positive(self.scale, f"mesh scale of {path}"))
         if not path.is_file():
             raise ObjectError(f"mesh file {str(path)!r} does not exist (or is not a file)")
+        accepted = f"accepted formats are {', '.join(MESH_FORMATS)}"
+        kind = path.suffix.lstrip(".").lower()
+        if kind not in trimesh.available_formats():
+            raise ObjectError(
+                f"cannot read mesh file {str(path)!r}: {path.suffix or 'no suffix'} is not a mesh file type; "
+                f"{accepted} (by file suffix)"
+            )
         try:
             mesh = trimesh.load(path, force="mesh", process=True)
         except Exception as exc:  # trimesh raises many types for unreadable files
-            raise ObjectError(f"cannot read mesh file {str(path)!r} as a triangle mesh: {exc}") from exc
+            # Bytes that are neither binary nor text mesh data end in a decoding error, or in trimesh
+            # reaching for an optional charset detector: say what is wrong with the file, not that.
+            undecodable = isinstance(exc, UnicodeDecodeError | ImportError)
+            detail = "its bytes are not mesh data" if undecodable else f"{type(exc).__name__}: {exc}"
+            raise ObjectError(
+                f"cannot read mesh file {str(path)!r}: not a valid {kind.upper()} triangle mesh ({detail}); "
+                f"{accepted}"
+            ) from None
         if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
             raise ObjectError(f"mesh file {str(path)!r} contains no triangles; a triangle mesh is required")
         mesh = mesh.copy()
@@ -692,6 +725,12 @@ class Mesh(Shape):
                 f"give com: [x, y, z] [m] explicitly or repair the mesh"
             )
         self._init_mass_com()
+
+    def _outside_hull(self, p_OQ: np.ndarray) -> float:
+        hull = self._mesh.convex_hull
+        n = np.asarray(hull.face_normals)  # (f, 3) outward unit normals
+        v = np.asarray(hull.vertices)[np.asarray(hull.faces)[:, 0]]  # (f, 3) a vertex of each face
+        return max(float(np.max(np.einsum("ij,ij->i", n, np.asarray(p_OQ) - v))), 0.0)
 
     def _require_watertight(self, what: str) -> None:
         if not self._mesh.is_watertight:
@@ -817,10 +856,7 @@ def object_from_dict(d: Mapping[str, Any], base_dir: str | os.PathLike[str] | No
         file = d["file"]
         if not isinstance(file, str | os.PathLike) or str(file) == "":
             raise ObjectError(f"mesh file must be a path string, got {file!r}")
-        path = Path(os.path.expanduser(os.fspath(file)))
-        if not path.is_absolute() and base_dir is not None:
-            path = Path(base_dir) / path
-        return Mesh(path, mass=mass, com_O=com, scale=d.get("scale", 1.0))
+        return Mesh(resolve_mesh_path(file, base_dir), mass=mass, com_O=com, scale=d.get("scale", 1.0))
     _check_keys(d, _PRIMITIVE_KEYS, shape)
     if "size" not in d:
         accepted = {"box": "[x, y, z]", "sphere": "r", "cylinder": "[radius, length]"}[shape]
@@ -838,3 +874,14 @@ def object_from_dict(d: Mapping[str, Any], base_dir: str | os.PathLike[str] | No
     if isinstance(size, str | bytes) or not isinstance(size, Sequence | np.ndarray) or len(size) != 2:
         raise ObjectError(f"cylinder size must be [radius, length] in metres, got {size!r}")
     return Cylinder(size[0], size[1], mass=mass, com_O=com)
+
+
+def resolve_mesh_path(file: str | os.PathLike[str], base_dir: str | os.PathLike[str] | None = None) -> Path:
+    """The path a job's mesh ``file`` names: ``~`` expanded, a relative path taken against ``base_dir``.
+
+    Only when ``base_dir`` is None is a relative path left relative (to the current directory).
+    """
+    path = Path(os.path.expanduser(os.fspath(file)))
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    return path
