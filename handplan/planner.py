@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -262,14 +263,36 @@ def plan(
     return PlanResult(status=OK, timing_s=timing, **base)
 
 
-def resolve_job_hand(job: Job) -> Hand:
-    """The job's hand: a registered name, or a spec path relative to the job file's folder."""
+def job_hand_source(job: Job) -> str | Path:
+    """What a job's ``hand`` names: a registered hand's name, or the path of its spec file.
+
+    A name in ``robots/`` is a registered hand. Anything else is a spec path; a relative one is taken
+    against the job file's folder (``job.base_dir``), never the current folder. A job without a
+    ``base_dir`` (built in Python) passes its ``hand`` on to :func:`~handplan.hands.load_hand` as is.
+    """
     from handplan.hands import hand_names
 
     if job.hand in hand_names() or job.base_dir is None:
-        return load_hand(job.hand)
-    candidate = job.base_dir / job.hand
-    return load_hand(candidate if candidate.exists() else job.hand)
+        return job.hand
+    path = Path(job.hand).expanduser()
+    return path if path.is_absolute() else job.base_dir / path
+
+
+def resolve_job_hand(job: Job) -> Hand:
+    """The job's hand: a registered name, or a spec path relative to the job file's folder.
+
+    Raises:
+        HandError: the hand is neither registered nor a spec file at that path (the message names both).
+    """
+    from handplan.hands import hand_names
+
+    source = job_hand_source(job)
+    if isinstance(source, Path) and not source.is_file():
+        raise HandError(
+            f"hand {job.hand!r} is not a registered hand ({', '.join(hand_names())}) and there is no hand "
+            f"spec file {str(source)!r}: a spec path is relative to the job file's folder {str(job.base_dir)!r}"
+        )
+    return load_hand(source)
 
 
 def plan_job(job: Job) -> PlanResult:
