@@ -1,16 +1,20 @@
 """The ``handplan`` command.
 
 Exit codes: 0 the plan is ok; 3 a valid plan that failed (ik_failed, torque_exceeded,
-friction_infeasible); 2 invalid input (the message says what and why; never a traceback); 130 interrupted.
+friction_infeasible); 2 invalid input, paths included (the message says what and why; never a traceback);
+1 an internal error (a bug, in one line; ``HANDPLAN_DEBUG=1`` shows the traceback); 130 interrupted.
+``batch`` has its own (docs/batch.md): 0 complete, 1 jobs left without a line, 2, 130/143.
 Commands that need no Drake or Pinocchio (``attitude``, ``hands``, ``paper``) do not import them.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,9 +23,11 @@ import numpy as np
 from handplan.errors import HandplanError, JobError
 
 EXIT_OK = 0
+EXIT_INTERNAL = 1  # an unexpected error (a bug), reported in one line; batches: jobs left without a line
 EXIT_INVALID = 2
 EXIT_PLAN_FAILED = 3
 EXIT_INTERRUPTED = 130
+DEBUG_ENV = "HANDPLAN_DEBUG"  # set (non-empty) to see the traceback of an internal error
 
 # The built-in example of `handplan demo`: the Allegro hand lifting a 6 cm cube with three fingers.
 DEMO_JOB: dict[str, Any] = {
@@ -137,12 +143,59 @@ def _summary(result: Any) -> str:
     return "\n".join(lines)
 
 
-def _run_plan(job: Any, out: Path, html: bool, quiet: bool = False) -> int:
-    from handplan.planner import plan_job
+def _prepare_out(out: Path, html: bool) -> None:
+    """Check ``--out`` before any planning, then remove what an older run left there.
+
+    Raises:
+        JobError: ``out`` is a file, cannot be created or written, or holds a folder where a file goes
+            (a path error changes nothing on disk).
+    """
+    from handplan._paths import writable_folder
+    from handplan.report import OUTPUT_FILES, RESULT_FILE, remove_outputs
+
+    writable_folder(out, "--out")
+    for name in OUTPUT_FILES if html else (RESULT_FILE,):
+        if (out / name).is_dir():
+            raise JobError(
+                f"--out {str(out)!r} holds a folder {name!r} where the plan writes its {name}; "
+                "move it away or give another --out folder"
+            )
+    try:
+        remove_outputs(out)  # a run that fails part-way must not leave an older run's result or pages
+    except OSError as e:
+        raise JobError(f"--out {str(out)!r}: cannot remove the older {e.filename!r}: {e.strerror}") from None
+
+
+def _write_outputs(result: Any, out: Path, html: bool) -> list[Path]:
+    from handplan._paths import os_error_reason
     from handplan.report import write_outputs
 
-    result = plan_job(job)
-    written = write_outputs(result, out, html_pages=html)
+    try:
+        return write_outputs(result, out, html_pages=html)
+    except OSError as e:
+        where = out if e.filename is None else Path(e.filename)
+        raise JobError(
+            f"--out {str(out)!r}: cannot write {str(where)!r}: {os_error_reason(e, where)}"
+        ) from None
+
+
+def _plan_into(load: Callable[[], Any], out: Path, html: bool, quiet: bool = False) -> int:
+    """Load a job, plan it and write its outputs into ``out``; the exit code.
+
+    Bad input loses nothing: the reason is written where the result would have been (an ``invalid``
+    result.json), and the error goes on to ``main``.
+    """
+    from handplan.planner import plan_job
+    from handplan.results import PlanResult
+
+    _prepare_out(out, html)
+    try:
+        result = plan_job(load())
+    except HandplanError as e:
+        with contextlib.suppress(HandplanError):  # the original error is the one to report
+            _write_outputs(PlanResult.invalid(str(e)), out, html)
+        raise
+    written = _write_outputs(result, out, html)
     if not quiet:
         print(_summary(result))
         for p in written:
@@ -152,24 +205,17 @@ def _run_plan(job: Any, out: Path, html: bool, quiet: bool = False) -> int:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from handplan.jobs import load_job
-    from handplan.results import PlanResult, write_result
 
-    out = Path(args.out)
-    try:
-        job = load_job(args.job)
-        return _run_plan(job, out, html=not args.no_html, quiet=args.quiet)
-    except HandplanError as e:
-        # Bad input loses nothing: the reason is written where the result would have been.
-        write_result(PlanResult.invalid(str(e)), out / "result.json")
-        raise
+    return _plan_into(lambda: load_job(args.job), Path(args.out), html=not args.no_html, quiet=args.quiet)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from handplan.jobs import job_from_dict
 
     print("handplan demo: the Allegro hand holds a 6 cm, 200 g cube with thumb, index and middle (μ = 0.8)")
-    job = job_from_dict(DEMO_JOB, source="demo job")
-    return _run_plan(job, Path(args.out), html=not args.no_html)
+    return _plan_into(
+        lambda: job_from_dict(DEMO_JOB, source="demo job"), Path(args.out), html=not args.no_html
+    )
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
@@ -180,9 +226,17 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    from handplan._paths import os_error_reason, writable_file
     from handplan.scene import view
 
-    view(Path(args.result), html=None if args.html is None else Path(args.html))
+    html = None if args.html is None else writable_file(Path(args.html), "--html")
+    try:
+        written = view(Path(args.result), html=html)
+    except OSError as e:
+        where = Path(e.filename) if e.filename is not None else (html or Path(args.result))
+        raise JobError(f"cannot write {str(where)!r}: {os_error_reason(e, where)}") from None
+    if written is not None:
+        print(f"wrote {written}")
     return EXIT_OK
 
 
@@ -254,6 +308,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`, which closed early
         sys.stderr.close()
         return EXIT_OK
+    except Exception as e:  # a bug: one line, not a traceback, unless asked for
+        if os.environ.get(DEBUG_ENV):
+            raise
+        print(
+            f"handplan: internal error (a bug in handplan, please report it): {type(e).__name__}: {e} "
+            f"(set {DEBUG_ENV}=1 for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -464,22 +464,51 @@ def write_report(result: PlanResult, path: str | Path, **options: Any) -> Path:
     return path
 
 
+RESULT_FILE = "result.json"
+PAGE_FILES = ("scene.html", "report.html")
+OUTPUT_FILES = (RESULT_FILE, *PAGE_FILES)  # what a plan writes into its output folder
+
+
+def remove_outputs(out_dir: str | Path, names: Sequence[str] = OUTPUT_FILES) -> list[Path]:
+    """Remove what an earlier plan wrote into ``out_dir`` (regular files among ``names``); return them.
+
+    Raises:
+        OSError: a file cannot be removed.
+    """
+    removed = []
+    for name in names:
+        path = Path(out_dir) / name
+        if path.is_file() or path.is_symlink():
+            path.unlink()
+            removed.append(path)
+    return removed
+
+
 def write_outputs(result: PlanResult, out_dir: str | Path, *, html_pages: bool = True) -> list[Path]:
     """Write out_dir/result.json and, for a result with a configuration, scene.html and report.html.
 
-    Returns the paths written. The scene is drawn once and embedded in the report.
+    Returns the paths written, result.json first. The scene is drawn once and embedded in the report.
+    Whatever fails part-way, the folder never shows a result.json beside pages of another plan: an older
+    result.json is removed first, the pages are written (each atomically), then result.json, atomically,
+    last; pages an older run left are removed when this result has none (no configuration, or
+    ``html_pages=False``).
+
+    Raises:
+        OSError: the folder cannot be written (a path that is a file, a page path that is a folder, ...).
     """
-    from handplan.results import write_result
+    from handplan.results import write_result, write_text_atomic
 
     out_dir = Path(out_dir)
-    written = [write_result(result, out_dir / "result.json")]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    remove_outputs(out_dir, (RESULT_FILE,))
+    pages: list[Path] = []
     if html_pages and result.X_WO and result.q:
         from handplan.scene import scene_page
 
         page = scene_page(result)
-        scene_path = out_dir / "scene.html"
-        scene_path.write_text(page[0], encoding="utf-8")
-        report_path = out_dir / "report.html"
-        report_path.write_text(report_html(result, page=page), encoding="utf-8")
-        written += [scene_path, report_path]
-    return written
+        scene_path, report_path = (out_dir / name for name in PAGE_FILES)
+        pages.append(write_text_atomic(scene_path, page[0]))
+        pages.append(write_text_atomic(report_path, report_html(result, page=page)))
+    else:
+        remove_outputs(out_dir, PAGE_FILES)
+    return [write_result(result, out_dir / RESULT_FILE), *pages]

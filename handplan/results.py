@@ -6,8 +6,11 @@ results, never exceptions. ``to_dict()`` is the documented JSON schema, ``from_d
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import secrets
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +22,7 @@ from handplan.errors import JobError
 __all__ = ["SCHEMA_VERSION", "STATUSES", "IKReport", "PlanResult", "read_result", "write_result"]
 
 SCHEMA_VERSION = 1
+NEW_FILE_MODE = 0o666  # permissions of written files before the umask, as Python's open() uses
 OK = "ok"
 IK_FAILED = "ik_failed"
 TORQUE_EXCEEDED = "torque_exceeded"
@@ -192,12 +196,34 @@ class PlanResult:
 
 
 def write_result(result: PlanResult, path: str | Path) -> Path:
-    """Write result.json atomically (a temporary file renamed into place)."""
+    """Write result.json atomically (see :func:`write_text_atomic`); folders are created."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(result.to_json() + "\n")
-    tmp.replace(path)
+    return write_text_atomic(path, result.to_json() + "\n")
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` so that a reader, or a kill part-way, sees the old file or the new.
+
+    The text goes to a temporary file in the same folder, is flushed to disk and renamed over ``path``;
+    on any error the temporary file is removed and ``path`` is left as it was.
+
+    Raises:
+        OSError: the folder cannot be written, or ``path`` is a folder.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, NEW_FILE_MODE)  # the umask applies, as for open()
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return path
 
 
