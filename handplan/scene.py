@@ -33,13 +33,17 @@ from __future__ import annotations
 
 import base64
 import colorsys
+import contextlib
 import html as html_lib
 import math
+import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -47,7 +51,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from handplan.errors import HandError, JobError
+from handplan.errors import HandError, HandplanError, JobError
 from handplan.results import PlanResult, read_result
 from handplan.statics import DEFAULT_GRAVITY
 
@@ -112,6 +116,8 @@ USAGE_GREEN_HUE = 1.0 / 3.0  # hue of usage 0 (green); usage 1 is hue 0 (red)
 
 SERVER_START_TIMEOUT = 20.0  # [s] for the meshcat server to print its URLs
 SERVER_STOP_TIMEOUT = 5.0  # [s] to wait after SIGTERM before SIGKILL
+# Signals that stop a live view as Ctrl-C does (the server is stopped first): `kill PID`, a closed terminal.
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
 _COMMAND_RE = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)')
 
 
@@ -402,7 +408,7 @@ def build_scene(
 
     link_usage: dict[str, float | None] = {}
     link_joint: dict[str, str] = {}
-    if show_hand and result.hand_urdf:
+    if show_hand and result.hand_urdf and result.q:  # no q: no configuration was found to draw
         link_usage, link_joint = _draw_hand(vis, result)
         nodes["hand"] = NODES["hand"]
 
@@ -643,13 +649,28 @@ def write_scene_html(result: PlanResult, path: str | Path, **options: Any) -> Pa
 
 
 # ---------------------------------------------------------------------------------------- live view
-_SERVER_CODE = "from handplan.scene import _run_loopback_server; _run_loopback_server()"
+_SERVER_CODE = "from handplan.scene import _run_loopback_server; _run_loopback_server(watch_stdin=True)"
 
 
-def _run_loopback_server() -> None:
-    """Run meshcat's ZMQ/websocket bridge with both sockets on 127.0.0.1 (the live server process)."""
+def _exit_at_end_of_stdin() -> None:
+    """In the server process: stdin is a pipe from the viewer; its end means the viewer is gone."""
+    with contextlib.suppress(OSError, ValueError):
+        while sys.stdin.buffer.read(1):
+            pass
+    os._exit(0)
+
+
+def _run_loopback_server(watch_stdin: bool = False) -> None:
+    """Run meshcat's ZMQ/websocket bridge with both sockets on 127.0.0.1 (the live server process).
+
+    With ``watch_stdin`` the server exits when its stdin pipe closes: when the process that started it
+    ends, however it ends (even by SIGKILL), no server is left behind.
+    """
     import tornado.web
     from meshcat.servers import zmqserver as zs
+
+    if watch_stdin:
+        threading.Thread(target=_exit_at_end_of_stdin, name="handplan-viewer-watch", daemon=True).start()
 
     class _LoopbackApp(tornado.web.Application):
         def listen(self, port: int, address: str | None = LOOPBACK, **kwargs: Any) -> Any:  # noqa: D102
@@ -705,7 +726,7 @@ class LiveScene:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
-        for stream in (proc.stdout, proc.stderr):
+        for stream in (proc.stdin, proc.stdout, proc.stderr):
             if stream is not None:
                 stream.close()
         try:
@@ -754,6 +775,7 @@ def start_live(result: PlanResult, **options: Any) -> LiveScene:
     log = tempfile.TemporaryFile()  # the server's stderr (a pipe nobody reads could fill and block it)
     proc = subprocess.Popen(
         [sys.executable, "-u", "-c", _SERVER_CODE],
+        stdin=subprocess.PIPE,  # held open by this process: the server exits when it closes
         stdout=subprocess.PIPE,
         stderr=log,
         start_new_session=True,
@@ -796,29 +818,77 @@ def serve_live(
         print_fn: where the URL line goes.
         **options: passed to :func:`build_scene`.
     """
-    live = start_live(result, **options)
+    with _interrupt_on(STOP_SIGNALS):
+        try:
+            live = start_live(result, **options)
+        except KeyboardInterrupt:
+            return  # stopped while starting: start_live stopped the server
+        try:
+            print_fn(f"meshcat scene of {result.hand or 'the plan'}: open {live.url}  (Ctrl-C to stop)")
+            print_fn(f"force arrows: 1 N = {live.info.force_scale * 1000:.4g} mm")
+            end = math.inf if duration is None else time.monotonic() + duration
+            while time.monotonic() < end:
+                time.sleep(min(0.2, max(0.0, end - time.monotonic())))
+        except KeyboardInterrupt:
+            pass
+        finally:
+            live.close()
+
+
+@contextlib.contextmanager
+def _interrupt_on(signals: Sequence[int]) -> Iterator[None]:
+    """Make ``signals`` raise KeyboardInterrupt, as SIGINT does, so that the server is stopped on them.
+
+    Python's default SIGTERM ends the process without running ``finally`` blocks, and the server runs in
+    its own session (a Ctrl-C on the terminal must reach the viewer only): it would be left running.
+    Only the first signal raises (a second one must not cut the server's stop short). Signal handlers
+    can only be set in the main thread; elsewhere nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+
+    def handler(signum: int, _frame: Any) -> None:
+        if not received:
+            received.append(signum)
+            raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    old = {s: signal.signal(s, handler) for s in signals}
     try:
-        print_fn(f"meshcat scene of {result.hand or 'the plan'}: open {live.url}  (Ctrl-C to stop)")
-        print_fn(f"force arrows: 1 N = {live.info.force_scale * 1000:.4g} mm")
-        end = math.inf if duration is None else time.monotonic() + duration
-        while time.monotonic() < end:
-            time.sleep(min(0.2, max(0.0, end - time.monotonic())))
-    except KeyboardInterrupt:
-        pass
+        yield
     finally:
-        live.close()
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def view(result_path: str | Path, html: str | Path | None = None, **options: Any) -> Path | None:
     """``handplan view``: write the scene of a result.json to ``html``, or serve it live when html is None.
 
+    Ctrl-C, SIGTERM and SIGHUP end a live session: the server is stopped, and this returns.
+
     Returns:
         The written page's path, or None after a live session.
 
     Raises:
-        JobError: the result file is missing or invalid.
+        JobError: the result file is missing, unreadable or not a plan result, or it has nothing to draw
+            (no object and no contacts, as an ``invalid`` result).
+        OSError: the page cannot be written.
     """
-    result = read_result(result_path)
+    try:
+        result = read_result(result_path)
+    except OSError as e:
+        raise JobError(f"cannot read the result file {str(result_path)!r}: {e.strerror or e}") from None
+    except (TypeError, ValueError) as e:  # JSON whose keys are a result's but whose values are not
+        if isinstance(e, HandplanError):
+            raise
+        raise JobError(f"result file {str(result_path)!r} is not a handplan plan result: {e}") from None
+    if not result.object and not result.contacts_O:
+        why = f": {result.reason}" if result.reason else ""
+        raise JobError(
+            f"result file {str(result_path)!r} has nothing to draw (status {result.status}{why}); "
+            "a scene needs a result with an object and contacts"
+        )
     if html is not None:
         return write_scene_html(result, html, **options)
     serve_live(result, **options)
