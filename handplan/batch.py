@@ -4,7 +4,7 @@
 schema plus an ``id``) or a folder of YAML job files (the id is the file stem) — and appends one line per
 job to RESULTS.jsonl::
 
-    {"id": "cube-17", "source": "jobs.jsonl:17", "result": {...PlanResult.to_dict()...}}
+    {"id": "cube-17", "source": "jobs.jsonl:17", "job_fingerprint": "9f2c...", "result": {...}}
 
 A job that cannot be planned at all (a malformed line, an unknown hand, a contact off the surface, a
 duplicate id) gets an *error record*: the same shape, a result with status ``invalid`` and a reason,
@@ -14,6 +14,12 @@ Nothing is lost: workers return results, and the parent process alone appends th
 per job, flushed and fsync'd as each task's results arrive. Re-running the same command after a kill
 (SIGINT, SIGTERM or SIGKILL) plans only the jobs without a line; a torn last line left by a kill mid-write
 is cut off first.
+
+Each record carries its job's fingerprint (``handplan._fingerprint``: a hash of the normalized job). A
+resume skips a job only when its record's fingerprint is the job's: if a record with the job's id holds
+another job (the results of another jobs file, or a job edited since), the batch stops before planning
+anything (JobError: exit 2) and names the ids. Records without a fingerprint (older files) are kept
+unchecked and counted in the summary.
 SIGINT/SIGTERM stop the submission, write what finishes within a grace period and exit with 130/143.
 
 An *internal* error (an unexpected exception in the planner, i.e. a bug, or a worker process that died
@@ -42,6 +48,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from handplan._fingerprint import job_fingerprint, raw_fingerprint
+from handplan._paths import os_error_reason, writable_file
 from handplan.errors import HandplanError, JobError
 from handplan.jobs import Job, job_from_dict, load_job
 from handplan.results import INVALID, STATUSES, PlanResult
@@ -50,6 +58,7 @@ __all__ = [
     "ENGINES",
     "BatchJob",
     "BatchSummary",
+    "job_fingerprint",
     "local_pool",
     "read_jobs",
     "read_results",
@@ -77,6 +86,7 @@ POOL_WARM_TIMEOUT_S = 300.0  # longest wait for every local worker to start and 
 EXIT_COMPLETE = 0  # every job has a line (whatever the plan statuses)
 EXIT_INTERNAL = 1  # some jobs hit an internal error and have no line; re-running retries them
 EXIT_SIGNAL_BASE = 128  # interrupted by signal s: exit 128 + s (130 SIGINT, 143 SIGTERM)
+CHANGED_IDS_SHOWN = 5  # ids named in the message about records of other jobs
 # (A batch that cannot run at all raises JobError: the CLI exits 2.)
 DASK_DASHBOARD = None  # LocalCluster dashboard address (None: no dashboard; bokeh is not a dependency)
 
@@ -92,12 +102,23 @@ class BatchJob:
         source: where the job came from, ``file.jsonl:<line>`` or the job file's name.
         job: the :class:`~handplan.jobs.Job`, or None when ``error`` is set.
         error: why the job could not be read (becomes an error record), or None.
+        fingerprint: the job's fingerprint (:func:`job_fingerprint`; for an entry with ``error``, a hash
+            of what was read); "" to have :func:`run_batch` compute it.
     """
 
     key: str
     source: str
     job: Job | None = None
     error: str | None = None
+    fingerprint: str = ""
+
+    def with_fingerprint(self) -> BatchJob:
+        """Return the entry with its fingerprint filled in."""
+        if self.fingerprint:
+            return self
+        if self.job is not None:
+            return replace(self, fingerprint=job_fingerprint(self.job))
+        return replace(self, fingerprint=raw_fingerprint(str(self.error).encode()))
 
 
 def _read_jsonl(path: Path) -> list[BatchJob]:
@@ -112,13 +133,15 @@ def _read_jsonl(path: Path) -> list[BatchJob]:
             try:
                 data = json.loads(raw)
             except (UnicodeDecodeError, json.JSONDecodeError) as e:
-                entries.append(BatchJob(fallback, source, error=f"{source} is not valid JSON: {e}"))
+                error = f"{source} is not valid JSON: {e}"
+                entries.append(BatchJob(fallback, source, error=error, fingerprint=raw_fingerprint(raw)))
                 continue
+            fingerprint = raw_fingerprint(data)  # until the job validates
             raw_id = data.get("id") if isinstance(data, dict) else None
             if isinstance(raw_id, bool) or not isinstance(raw_id, str | int) or str(raw_id) == "":
                 why = "has no 'id'" if raw_id is None else f"has id {raw_id!r}"
                 why += "; each JSONL job needs a unique string id"
-                entries.append(BatchJob(fallback, source, error=f"{source} {why}"))
+                entries.append(BatchJob(fallback, source, error=f"{source} {why}", fingerprint=fingerprint))
                 continue
             key = str(raw_id)
             if key in first_line:
@@ -130,6 +153,7 @@ def _read_jsonl(path: Path) -> list[BatchJob]:
                             f"{source}: duplicate id {key!r} (first on line {first_line[key]}); ids must be "
                             "unique, so this line was not planned"
                         ),
+                        fingerprint=fingerprint,
                     )
                 )
                 continue
@@ -137,9 +161,9 @@ def _read_jsonl(path: Path) -> list[BatchJob]:
             try:
                 job = job_from_dict(data, base_dir=path.resolve().parent, source=source)
             except HandplanError as e:
-                entries.append(BatchJob(key, source, error=str(e)))
+                entries.append(BatchJob(key, source, error=str(e), fingerprint=fingerprint))
                 continue
-            entries.append(BatchJob(key, source, job=job))
+            entries.append(BatchJob(key, source, job=job).with_fingerprint())
     return entries
 
 
@@ -149,6 +173,10 @@ def _read_folder(folder: Path) -> list[BatchJob]:
     first_file: dict[str, str] = {}
     for path in files:
         key = path.stem
+        try:
+            fingerprint = raw_fingerprint(path.read_bytes())  # until the job validates
+        except OSError:
+            fingerprint = raw_fingerprint(str(path.absolute()).encode())
         if key in first_file:
             entries.append(
                 BatchJob(
@@ -158,6 +186,7 @@ def _read_folder(folder: Path) -> list[BatchJob]:
                         f"{path.name}: duplicate id {key!r} (also {first_file[key]}); in a folder the "
                         "file stem is the id, so this file was not planned"
                     ),
+                    fingerprint=fingerprint,
                 )
             )
             continue
@@ -165,7 +194,7 @@ def _read_folder(folder: Path) -> list[BatchJob]:
         try:
             job = load_job(path)
         except HandplanError as e:
-            entries.append(BatchJob(key, path.name, error=str(e)))
+            entries.append(BatchJob(key, path.name, error=str(e), fingerprint=fingerprint))
             continue
         if job.id is not None and job.id != key:
             entries.append(
@@ -176,10 +205,11 @@ def _read_folder(folder: Path) -> list[BatchJob]:
                         f"{path.name}: id {job.id!r} differs from the file stem {key!r}; "
                         "in a folder the stem is the id"
                     ),
+                    fingerprint=fingerprint,
                 )
             )
             continue
-        entries.append(BatchJob(key, path.name, job=replace(job, id=key)))
+        entries.append(BatchJob(key, path.name, job=replace(job, id=key)).with_fingerprint())
     return entries
 
 
@@ -194,20 +224,28 @@ def read_jobs(source: str | Path) -> list[BatchJob]:
         JobError: ``source`` does not exist, or is a folder with no ``*.yaml``/``*.yml`` files.
     """
     path = Path(source)
-    if path.is_dir():
-        entries = _read_folder(path)
-        if not entries:
-            raise JobError(f"job folder {str(path)!r} has no job files ({', '.join(JOB_FILE_SUFFIXES)})")
-        return entries
-    if not path.exists():
-        raise JobError(f"jobs {str(path)!r} do not exist; give a JSONL file or a folder of YAML job files")
-    return _read_jsonl(path)
+    try:
+        if path.is_dir():
+            entries = _read_folder(path)
+            if not entries:
+                raise JobError(f"job folder {str(path)!r} has no job files ({', '.join(JOB_FILE_SUFFIXES)})")
+            return entries
+        if not path.exists():
+            raise JobError(
+                f"jobs {str(path)!r} do not exist; give a JSONL file or a folder of YAML job files"
+            )
+        return _read_jsonl(path)
+    except OSError as e:
+        where = path if e.filename is None else Path(e.filename)
+        raise JobError(f"cannot read the jobs {str(where)!r}: {os_error_reason(e, where)}") from None
 
 
 # --------------------------------------------------------------------------------------------- records
-def _record_line(key: str, source: str, result: PlanResult, error: str | None = None) -> bytes:
+def _record_line(
+    key: str, source: str, fingerprint: str, result: PlanResult, error: str | None = None
+) -> bytes:
     """One results line (JSON, no NaN, ends with a newline)."""
-    record: dict[str, Any] = {"id": key, "source": source}
+    record: dict[str, Any] = {"id": key, "source": source, "job_fingerprint": fingerprint}
     if error is not None:
         record["error"] = error
     record["result"] = result.to_dict()
@@ -225,21 +263,21 @@ class _Outcome:
     seconds: float = 0.0  # the worker's wall time on this job [s]
 
 
-def _plan_chunk(items: Sequence[tuple[Job, str, str]]) -> list[_Outcome]:
-    """Plan (job, key, source) items in a worker process, one outcome each (module level: picklable).
+def _plan_chunk(items: Sequence[tuple[Job, str, str, str]]) -> list[_Outcome]:
+    """Plan (job, key, source, fingerprint) items in a worker, one outcome each (module level: picklable).
 
     Several short jobs per task keep the parent's per-task work (pickling, the pool's pipes, futures)
     from taking a core's share the workers need.
     """
     out = []
-    for job, key, source in items:
+    for job, key, source, fingerprint in items:
         t0 = time.perf_counter()
-        outcome = _plan_entry(job, key, source)
+        outcome = _plan_entry(job, key, source, fingerprint)
         out.append(replace(outcome, seconds=time.perf_counter() - t0))
     return out
 
 
-def _plan_entry(job: Job, key: str, source: str) -> _Outcome:
+def _plan_entry(job: Job, key: str, source: str, fingerprint: str) -> _Outcome:
     """Plan one job in a worker process (module level so the pool and Dask can pickle it)."""
     from handplan.planner import plan_job
 
@@ -252,7 +290,7 @@ def _plan_entry(job: Job, key: str, source: str) -> _Outcome:
     except Exception as e:  # a bug: reported by the parent, not written, retried by a re-run
         return _Outcome(key, None, None, internal_error=f"{type(e).__name__}: {e}")
     try:
-        line = _record_line(key, source, result, error)
+        line = _record_line(key, source, fingerprint, result, error)
     except (TypeError, ValueError) as e:
         return _Outcome(key, None, None, internal_error=f"result is not JSON-serializable: {e}")
     return _Outcome(key, result.status, line)
@@ -264,13 +302,15 @@ def _job_of(entry: BatchJob) -> Job:
     return entry.job
 
 
-def _read_done(path: Path) -> tuple[set[str], int]:
-    """Ids with a complete line in the results file, and the byte length up to the last complete line.
+def _read_done(path: Path) -> tuple[dict[str, str | None], int]:
+    """Id → job fingerprint of each complete line in the results file, and the bytes up to the last one.
+
+    The fingerprint is None for an older record without one. Of two lines with one id, the last counts.
 
     Raises:
         JobError: a complete line (one ending in a newline) is not a JSON record with an ``id``.
     """
-    done: set[str] = set()
+    done: dict[str, str | None] = {}
     good = 0
     if not path.exists():
         return done, good
@@ -281,14 +321,17 @@ def _read_done(path: Path) -> tuple[set[str], int]:
             try:
                 record = json.loads(raw)
                 key = record["id"]
+                fingerprint = record.get("job_fingerprint")
                 if not isinstance(key, str) or not isinstance(record["result"], dict):
+                    raise TypeError
+                if fingerprint is not None and not isinstance(fingerprint, str):
                     raise TypeError
             except (ValueError, KeyError, TypeError):
                 raise JobError(
                     f"results file {str(path)!r} line {n} is not a handplan batch record "
                     '({"id": ..., "result": {...}}); give a new --out file or repair that line'
                 ) from None
-            done.add(key)
+            done[key] = fingerprint
             good += len(raw)
     return done, good
 
@@ -311,13 +354,18 @@ class _ResultsFile:
     """The single writer: an append-only results file, locked, torn tail cut, every append fsync'd."""
 
     def __init__(self, path: Path) -> None:
-        self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = writable_file(path, "results file")
         created = not path.exists()
-        self.fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+        try:
+            self.fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+        except OSError as e:
+            raise JobError(
+                f"cannot open the results file {str(path)!r}: {os_error_reason(e, path)}"
+            ) from None
         try:
             self._lock()
-            self.done, good = _read_done(path)
+            self.fingerprints, good = _read_done(path)
+            self.done = set(self.fingerprints)
             size = os.fstat(self.fd).st_size
             self.cut_bytes = size - good
             if self.cut_bytes:
@@ -453,8 +501,8 @@ def _terminate_pool(pool: cf.ProcessPoolExecutor) -> None:
             p.join(timeout=STOP_GRACE_S)
 
 
-def _items(chunk: list[BatchJob]) -> list[tuple[Job, str, str]]:
-    return [(_job_of(e), e.key, e.source) for e in chunk]
+def _items(chunk: list[BatchJob]) -> list[tuple[Job, str, str, str]]:
+    return [(_job_of(e), e.key, e.source, e.fingerprint) for e in chunk]
 
 
 def _pair(
@@ -699,6 +747,7 @@ class BatchSummary:
         elapsed_s: wall time of the whole run, start-up included [s].
         interrupted_by: the signal number that stopped the run, or None.
         cut_bytes: bytes of a torn last line cut off the results file before appending.
+        unchecked: jobs skipped on the word of an older record that has no job fingerprint.
     """
 
     out: Path
@@ -712,6 +761,7 @@ class BatchSummary:
     elapsed_s: float = 0.0
     interrupted_by: int | None = None
     cut_bytes: int = 0
+    unchecked: int = 0
 
     @property
     def remaining(self) -> int:
@@ -747,6 +797,11 @@ class BatchSummary:
         )
         if self.cut_bytes:
             lines.append(f"handplan batch: cut a torn last line ({self.cut_bytes} bytes) and redid that job")
+        if self.unchecked:
+            lines.append(
+                f"handplan batch: {self.unchecked} job(s) were skipped on older records without a job "
+                "fingerprint, unchecked: they are taken to be these jobs' results"
+            )
         lines.append(
             f"handplan batch: {self.planned} planned in {self.plan_time_s:.2f} s = "
             f"{self.grasps_per_s:.2f} grasps/s ({self.elapsed_s:.2f} s in all)"
@@ -901,7 +956,13 @@ def run_batch(
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise JobError(f"workers must be an integer ≥ 1, got {workers!r}")
     entries = list(jobs) if not isinstance(jobs, str | Path) else read_jobs(jobs)
+    entries = [e.with_fingerprint() for e in entries]
     writer = _ResultsFile(Path(out))
+    try:
+        unchecked = _check_fingerprints(entries, writer.fingerprints, writer.path)
+    except BaseException:
+        writer.close()
+        raise
     counts: Counter[str] = Counter()
     internal: dict[str, str] = {}
     written = 0
@@ -926,7 +987,8 @@ def run_batch(
                 if stop:
                     break
                 if e.error is not None:
-                    write([(_record_line(e.key, e.source, PlanResult.invalid(e.error), ERROR_JOB), INVALID)])
+                    invalid = PlanResult.invalid(e.error)
+                    write([(_record_line(e.key, e.source, e.fingerprint, invalid, ERROR_JOB), INVALID)])
                 else:
                     queue.append(e)
             t_plan = t_end = time.perf_counter()
@@ -962,7 +1024,27 @@ def run_batch(
         elapsed_s=time.perf_counter() - t_start,
         interrupted_by=stop[0] if interrupted else None,
         cut_bytes=writer.cut_bytes,
+        unchecked=unchecked,
     )
+
+
+def _check_fingerprints(entries: Sequence[BatchJob], recorded: dict[str, str | None], out: Path) -> int:
+    """Refuse a results file whose records with these ids hold other jobs; count unchecked old records.
+
+    Raises:
+        JobError: a record's fingerprint differs from its job's (the message names the ids and what to do).
+    """
+    changed = [e.key for e in entries if recorded.get(e.key, e.fingerprint) not in (None, e.fingerprint)]
+    if changed:
+        shown = ", ".join(repr(k) for k in changed[:CHANGED_IDS_SHOWN])
+        more = f" and {len(changed) - CHANGED_IDS_SHOWN} more" if len(changed) > CHANGED_IDS_SHOWN else ""
+        raise JobError(
+            f"{len(changed)} job(s) have a record in the results file {str(out)!r} that was planned from a "
+            f"different job with the same id: {shown}{more}. The file holds another jobs file's results, or "
+            "these jobs changed since; nothing was planned. Give another --out file to start afresh, or "
+            "delete those ids' lines from it to plan them again"
+        )
+    return sum(1 for e in entries if e.key in recorded and recorded[e.key] is None)
 
 
 def run_batch_cli(args: Any) -> int:
