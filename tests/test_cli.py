@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import ctypes
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from viewer_results import allegro_box_result
 
 from handplan.cli import EXIT_INVALID, EXIT_OK, EXIT_PLAN_FAILED, main
+from handplan.results import write_result
 
 ROOT = Path(__file__).resolve().parent.parent
 JOB = """\
@@ -144,3 +148,212 @@ def test_attitude_and_hands_do_not_import_drake_or_pinocchio():
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
+
+
+# ------------------------------------------------------------------------------- paths (issue 10, item 5)
+CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH = 1, 2  # linux/capability.h
+PR_CAPBSET_DROP = 24  # linux/prctl.h
+
+
+def _trifinger_spec(name: str) -> str:
+    """The registered TriFinger's spec under another name, its URDF by absolute path (copyable anywhere)."""
+    text = (ROOT / "robots" / "trifinger.yaml").read_text()
+    text = text.replace("name: trifinger", f"name: {name}")
+    return text.replace("urdf: trifinger.urdf", f"urdf: {ROOT / 'robots' / 'trifinger.urdf'}")
+
+
+TRIFINGER_JOB = """\
+hand: {hand}
+object: {{shape: box, size: [0.06, 0.06, 0.06], mass: 0.05}}
+contacts:
+  finger0: [-0.03, 0.0, 0.0]
+  finger120: [0.03, 0.01, 0.0]
+  finger240: [0.03, -0.01, 0.0]
+ik: {{restarts: 1, collision: false}}
+"""
+
+
+def assert_clean_exit_2(p: subprocess.CompletedProcess, *needles: str) -> None:
+    assert p.returncode == EXIT_INVALID, (p.returncode, p.stderr)
+    assert "Traceback" not in p.stderr, p.stderr
+    for needle in needles:
+        assert needle in p.stderr, (needle, p.stderr)
+
+
+def test_plan_out_an_existing_file_exits_2_and_leaves_it(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    target = tmp_path / "notes.txt"
+    target.write_text("mine\n")
+    p = run("plan", str(job), "--out", str(target))
+    assert_clean_exit_2(p, str(target), "is a file")
+    assert target.read_text() == "mine\n"
+
+
+def test_plan_out_holding_a_folder_named_scene_html_exits_2_before_planning(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    out = tmp_path / "out"
+    (out / "scene.html").mkdir(parents=True)
+    p = run("plan", str(job), "--out", str(out))
+    assert_clean_exit_2(p, str(out), "scene.html")
+    assert not (out / "result.json").exists()  # no result saying ok for a run that failed
+    assert sorted(q.name for q in out.iterdir()) == ["scene.html"]
+
+
+def test_plan_out_under_a_file_exits_2(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    (tmp_path / "afile").write_text("")
+    p = run("plan", str(job), "--out", str(tmp_path / "afile" / "out"))
+    assert_clean_exit_2(p, str(tmp_path / "afile"), "is a file, not a folder")
+
+
+def _without_file_override() -> None:
+    """In the child, before exec: drop the capabilities that let root write any folder (Linux)."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    for cap in (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH):
+        if libc.prctl(PR_CAPBSET_DROP, cap, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "prctl(PR_CAPBSET_DROP) failed")
+
+
+def _run_unable_to_write(folder: Path, *args: str) -> subprocess.CompletedProcess:
+    """Run handplan with ``folder`` made read-only (mode 0555) and the command unable to override that.
+
+    Root writes anywhere through CAP_DAC_OVERRIDE: as root, the command runs without it (and without
+    CAP_DAC_READ_SEARCH), so the folder's mode binds it as it binds any user.
+    """
+    folder.chmod(0o555)
+    if os.geteuid() != 0:
+        if os.access(folder, os.W_OK):
+            pytest.skip("this user may write a folder of mode 0555 (capabilities): the case cannot arise")
+        return run(*args)
+    try:
+        return subprocess.run(
+            [sys.executable, "-m", "handplan.cli", *args],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            preexec_fn=_without_file_override,  # runs in the child between fork and exec
+        )
+    except subprocess.SubprocessError as e:
+        pytest.skip(f"cannot drop root's file-permission override here ({e}): the case cannot arise")
+
+
+def test_plan_out_in_a_folder_the_user_cannot_write_exits_2(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    try:
+        p = _run_unable_to_write(locked, "plan", str(job), "--out", str(locked / "out"))
+        assert_clean_exit_2(p, str(locked / "out"), "Permission denied")
+        p = _run_unable_to_write(locked, "plan", str(job), "--out", str(locked))
+        assert_clean_exit_2(p, str(locked), "cannot write into", "Permission denied")
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o755)  # pytest must be able to clean up
+
+
+def test_failed_plan_into_a_folder_removes_the_earlier_runs_pages(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB + "friction: 0.8\n")
+    out = tmp_path / "out"
+    assert main(["plan", str(job), "--out", str(out), "--quiet"]) == EXIT_OK
+    assert {q.name for q in out.iterdir()} == {"result.json", "scene.html", "report.html"}
+    job.write_text(JOB.replace("[0.03, 0.0, 0.0]", "[0.05, 0.0, 0.0]"))  # thumb 2 cm off the surface
+    p = run("plan", str(job), "--out", str(out))
+    assert_clean_exit_2(p, "20.0 mm")
+    assert {q.name for q in out.iterdir()} == {"result.json"}  # no pages of the earlier plan
+    assert json.loads((out / "result.json").read_text())["status"] == "invalid"
+
+
+def test_no_html_plan_removes_the_earlier_runs_pages(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB + "friction: 0.8\n")
+    out = tmp_path / "out"
+    assert main(["plan", str(job), "--out", str(out), "--quiet"]) == EXIT_OK
+    job.write_text(JOB + "friction: 0.8\neffort_limits: {joint_1.0: 0.001}\n")
+    assert main(["plan", str(job), "--out", str(out), "--quiet", "--no-html"]) == EXIT_PLAN_FAILED
+    assert {q.name for q in out.iterdir()} == {"result.json"}  # the pages showed the earlier, ok plan
+    assert json.loads((out / "result.json").read_text())["status"] == "torque_exceeded"
+
+
+def test_view_html_under_a_file_exits_2(tmp_path):
+    result = write_result(allegro_box_result(0.8), tmp_path / "result.json")
+    (tmp_path / "afile").write_text("")
+    p = run("view", str(result), "--html", str(tmp_path / "afile" / "scene.html"))
+    assert_clean_exit_2(p, str(tmp_path / "afile"), "is a file, not a folder")
+    p = run("view", str(result), "--html", str(tmp_path))
+    assert_clean_exit_2(p, str(tmp_path), "is a folder")
+
+
+def test_view_of_a_result_with_nothing_to_draw_exits_2(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.replace("allegro_right", "allegro_lefty"))
+    assert run("plan", str(job), "--out", str(tmp_path / "out")).returncode == EXIT_INVALID
+    result = tmp_path / "out" / "result.json"
+    assert json.loads(result.read_text())["status"] == "invalid"
+    page = tmp_path / "scene.html"
+    p = run("view", str(result), "--html", str(page))
+    assert_clean_exit_2(p, str(result), "nothing to draw", "allegro_lefty")
+    assert not page.exists()
+    p = run("view", str(result))  # the live view refuses too, before starting a server
+    assert_clean_exit_2(p, "nothing to draw")
+
+
+def test_view_of_a_folder_or_a_non_result_exits_2(tmp_path):
+    p = run("view", str(tmp_path), "--html", str(tmp_path / "scene.html"))
+    assert_clean_exit_2(p, str(tmp_path))
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"status": "ok", "ik": {"no_such_field": 1}}')
+    p = run("view", str(bad), "--html", str(tmp_path / "scene.html"))
+    assert_clean_exit_2(p, str(bad), "not a handplan plan result")
+
+
+# ---------------------------------------------------------------------- messages (issue 10, item 6)
+def test_mesh_of_random_bytes_names_the_file_and_the_formats(tmp_path):
+    mesh = tmp_path / "thing.stl"
+    mesh.write_bytes(np.random.default_rng(10).bytes(2000))  # neither binary nor ASCII STL
+    job = tmp_path / "job.yaml"
+    job.write_text(
+        JOB.replace("{shape: box, size: [0.06, 0.06, 0.06], mass: 0.2}", "{shape: mesh, file: thing.stl}")
+    )
+    p = run("plan", str(job), "--out", str(tmp_path / "out"))
+    assert_clean_exit_2(p, str(mesh), "STL", "OBJ, STL, PLY")
+    assert "charset" not in p.stderr and "No module" not in p.stderr
+
+
+def test_com_outside_the_object_is_reported_as_a_com_problem(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.replace("mass: 0.2}", "mass: 0.2, com: [0.2, 0.0, 0.0]}"))
+    p = run("plan", str(job), "--out", str(tmp_path / "out"))
+    assert_clean_exit_2(p, "com = [0.2, 0.0, 0.0]", "170.0 mm outside the box")
+    assert "normal" not in p.stderr
+    # The check is the object's convex hull, with no margin: a COM 1 mm inside a face plans.
+    job.write_text(JOB.replace("mass: 0.2}", "mass: 0.2, com: [0.0, 0.0, 0.029]}") + "friction: 0.8\n")
+    code = main(["plan", str(job), "--out", str(tmp_path / "out"), "--no-html", "--quiet"])
+    assert code in (EXIT_OK, EXIT_PLAN_FAILED)
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["com_O"] == [0.0, 0.0, 0.029]
+
+
+def test_hand_spec_path_is_looked_up_beside_the_job_file_only(tmp_path):
+    jobs, elsewhere = tmp_path / "jobs", tmp_path / "elsewhere"
+    jobs.mkdir()
+    elsewhere.mkdir()
+    (elsewhere / "myhand.yaml").write_text(_trifinger_spec("cwd_hand"))  # the current folder's spec
+    job = jobs / "job.yaml"
+    job.write_text(TRIFINGER_JOB.format(hand="myhand.yaml"))
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html", cwd=elsewhere)
+    assert_clean_exit_2(p, str(jobs / "myhand.yaml"), "job file's folder")
+    # beside the job file it is found, from any current folder
+    (jobs / "myhand.yaml").write_text(_trifinger_spec("beside_hand"))
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html", cwd=elsewhere)
+    assert p.returncode in (EXIT_OK, EXIT_PLAN_FAILED), p.stderr
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["hand"] == "beside_hand"
+    # a registered name is still a registered hand, whatever files lie beside the job
+    (jobs / "trifinger").write_text(_trifinger_spec("impostor"))
+    job.write_text(TRIFINGER_JOB.format(hand="trifinger"))
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html", cwd=jobs)
+    assert p.returncode in (EXIT_OK, EXIT_PLAN_FAILED), p.stderr
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["hand"] == "trifinger"
