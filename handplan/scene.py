@@ -807,7 +807,7 @@ def serve_live(
     result: PlanResult,
     *,
     duration: float | None = None,
-    print_fn: Callable[[str], None] = print,
+    print_fn: Callable[[str], None] | None = None,
     **options: Any,
 ) -> None:
     """Show the plan in a live meshcat server on 127.0.0.1 until Ctrl-C (or ``duration`` s), then stop it.
@@ -815,9 +815,10 @@ def serve_live(
     Args:
         result: the plan.
         duration: stop after this many seconds [s]; None waits for Ctrl-C.
-        print_fn: where the URL line goes.
+        print_fn: where the URL line goes (default: stdout, flushed, so a pipe sees it at once).
         **options: passed to :func:`build_scene`.
     """
+    print_fn = print_fn or _print_now
     with _interrupt_on(STOP_SIGNALS):
         try:
             live = start_live(result, **options)
@@ -833,6 +834,10 @@ def serve_live(
             pass
         finally:
             live.close()
+
+
+def _print_now(text: str) -> None:
+    print(text, flush=True)
 
 
 @contextlib.contextmanager

@@ -11,6 +11,7 @@ import io
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -25,10 +26,12 @@ from handplan.batch import (
     ERROR_JOB,
     LINE_KEY_PREFIX,
     _ResultsFile,
+    job_fingerprint,
     read_jobs,
     read_results,
     run_batch,
 )
+from handplan.cli import main
 from handplan.errors import JobError
 from handplan.jobs import job_from_dict
 from handplan.planner import plan_job
@@ -390,3 +393,132 @@ def test_workers_must_be_positive(tmp_path):
     with pytest.raises(JobError, match="engine"):
         run_batch(path, tmp_path / "r.jsonl", engine="ray")
     assert not (tmp_path / "r.jsonl").exists()
+
+
+# ------------------------------------------------------------------- job fingerprints (issue 10, item 4)
+def batch_main(jobs: Path, out: Path, *extra: str) -> int:
+    return main(["batch", str(jobs), "--out", str(out), *extra])
+
+
+def written_otherwise(job: dict) -> dict:
+    """The same job as another person would write it: keys and contacts in reverse order, integers for
+    whole floats, options at their defaults written out."""
+    j = {k: job[k] for k in reversed(list(job))}
+    j["contacts"] = {f: job["contacts"][f] for f in reversed(list(job["contacts"]))}
+    j["object"] = {k: job["object"][k] for k in reversed(list(job["object"]))}
+    if isinstance(j.get("friction"), float) and j["friction"].is_integer():
+        j["friction"] = int(j["friction"])
+    j["contacts"] = {f: [0 if x == 0 else x for x in p] for f, p in j["contacts"].items()}
+    j.setdefault("contact_tolerance", 0.001)
+    return j
+
+
+def test_records_carry_their_jobs_fingerprint_and_a_job_written_otherwise_resumes(tmp_path, capsys):
+    jobs = [cube_job(i) for i in range(4)]  # ok, friction_infeasible, torque_exceeded, ok with μ = 1
+    path = write_jsonl(tmp_path / "jobs.jsonl", jobs, ("{not json",))
+    out = tmp_path / "results.jsonl"
+    assert batch_main(path, out) == 0
+    records = read_results(out)
+    for job in jobs:
+        assert records[job["id"]]["job_fingerprint"] == job_fingerprint(job_from_dict(job))
+    assert re.fullmatch(r"[0-9a-f]{64}", records["line:5"]["job_fingerprint"])  # error records too
+    # The same jobs written otherwise, from another folder: the same jobs, so nothing is planned again.
+    (tmp_path / "moved").mkdir()
+    again = write_jsonl(
+        tmp_path / "moved" / "jobs.jsonl", [written_otherwise(j) for j in jobs], ("{not json",)
+    )
+    before = out.read_bytes()
+    capsys.readouterr()
+    assert batch_main(again, out) == 0
+    assert "0 written this run" in capsys.readouterr().out and out.read_bytes() == before
+
+
+def test_resume_onto_records_of_other_jobs_stops_with_exit_2(tmp_path, capsys):
+    jobs = [cube_job(i) for i in range(3)]
+    out = tmp_path / "results.jsonl"
+    assert batch_main(write_jsonl(tmp_path / "jobs.jsonl", jobs), out) == 0
+    before = out.read_bytes()
+    # Another jobs file with the same ids: another hand's, another object's jobs.
+    other = [dict(cube_job(i + 3), id=j["id"]) for i, j in enumerate(jobs)]
+    capsys.readouterr()
+    assert batch_main(write_jsonl(tmp_path / "other_jobs.jsonl", other), out) == 2
+    err = capsys.readouterr().err
+    assert "3 job(s)" in err and all(repr(j["id"]) in err for j in jobs)
+    assert str(out) in err and "--out" in err and "Traceback" not in err
+    assert out.read_bytes() == before  # nothing planned, nothing written
+    # One job edited since (its mass): that id alone is named.
+    edited = [*jobs[:2], dict(jobs[2], object=dict(jobs[2]["object"], mass=0.3))]
+    assert batch_main(write_jsonl(tmp_path / "edited.jsonl", edited), out) == 2
+    err = capsys.readouterr().err
+    assert "1 job(s)" in err and repr(jobs[2]["id"]) in err and repr(jobs[0]["id"]) not in err
+    assert out.read_bytes() == before
+
+
+def test_records_without_a_fingerprint_are_kept_unchecked_and_counted(tmp_path, capsys):
+    jobs = [cube_job(i) for i in range(2)]
+    path = write_jsonl(tmp_path / "jobs.jsonl", jobs)
+    out = tmp_path / "results.jsonl"
+    assert batch_main(path, out) == 0
+    old = b"".join(
+        (json.dumps({k: v for k, v in json.loads(line).items() if k != "job_fingerprint"}) + "\n").encode()
+        for line in lines_of(out)
+    )  # as an older handplan wrote them
+    out.write_bytes(old)
+    capsys.readouterr()
+    assert batch_main(path, out) == 0
+    stdout = capsys.readouterr().out
+    assert (
+        "0 written this run" in stdout
+        and "2 job(s) were skipped on older records without a job fingerprint" in stdout
+    )
+    assert out.read_bytes() == old
+
+
+def test_fingerprint_is_the_planners_input_not_its_spelling(tmp_path):
+    """Equal for what the planner cannot tell apart; different for anything it would plan differently."""
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    cube_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    (tmp_path / "a" / "thing.obj").write_text(cube_obj)
+    (tmp_path / "b" / "thing.obj").write_text(cube_obj)
+    base = {
+        "hand": "trifinger",
+        "object": {"shape": "mesh", "file": "thing.obj", "scale": 0.05, "com": [0.01, 0.01, 0.01]},
+        "contacts": {
+            "finger0": [0.0, 0.01, 0.01],
+            "finger120": [0.01, 0.0, 0.01],
+            "finger240": [0.01, 0.01, 0.0],
+        },
+    }
+
+    def fp(d: dict, folder: str = "a") -> str:
+        return job_fingerprint(job_from_dict(d, base_dir=tmp_path / folder))
+
+    ref = fp(base)
+    assert fp(dict(base, id="another-id")) == ref
+    assert fp(base, "b") == ref  # the same mesh bytes elsewhere: the same object
+    assert fp(dict(base, object=dict(base["object"], mass=0.1))) == ref  # the default mass written out
+    assert fp(dict(base, ik={"restarts": 20, "seed": 0, "collision": True})) == ref  # default options
+    assert fp(dict(base, contacts={**base["contacts"], "finger0": [-0.0, 0.01, 0.01]})) == ref
+    moved = {**base["contacts"], "finger0": [0.0, 0.01, 0.01 + 1e-9]}  # a nanometre is another contact
+    for changed in (
+        dict(base, contacts=moved),
+        dict(base, friction=0.5),
+        dict(base, object=dict(base["object"], scale=0.051)),
+        dict(base, ik={"seed": 1}),
+        dict(base, hand="allegro_right"),
+    ):
+        assert fp(changed) != ref, changed
+    (tmp_path / "b" / "thing.obj").write_text(cube_obj.replace("v 0 0 1", "v 0 0 2"))
+    assert fp(base, "b") != ref  # the mesh file changed
+
+
+def test_batch_out_a_folder_or_under_a_file_exits_2(tmp_path, capsys):
+    path = write_jsonl(tmp_path / "jobs.jsonl", [cube_job(0)])
+    assert batch_main(path, tmp_path) == 2
+    err = capsys.readouterr().err
+    assert str(tmp_path) in err and "is a folder" in err
+    (tmp_path / "afile").write_text("")
+    assert batch_main(path, tmp_path / "afile" / "results.jsonl") == 2
+    err = capsys.readouterr().err
+    assert str(tmp_path / "afile") in err and "is a file, not a folder" in err

@@ -11,7 +11,7 @@ import pytest
 from viewer_results import allegro_box_result
 
 from handplan import statics
-from handplan.report import attitude_cost_map, contact_table, report_html, write_report
+from handplan.report import attitude_cost_map, contact_table, report_html, write_outputs, write_report
 from handplan.results import PlanResult
 
 SECTIONS = ("summary", "forces", "torques", "attitude-map", "scene")
@@ -136,3 +136,15 @@ def test_write_report_writes_one_file(result, tmp_path):
     out = write_report(result, tmp_path / "sub" / "report.html")
     assert out.is_file() and list(out.parent.iterdir()) == [out]
     assert '<section id="scene">' in out.read_text()
+
+
+def test_write_outputs_never_leaves_a_result_beside_pages_it_did_not_write(result, tmp_path):
+    out = tmp_path / "out"
+    assert {p.name for p in write_outputs(result, out)} == {"result.json", "scene.html", "report.html"}
+    (out / "report.html").unlink()
+    (out / "report.html").mkdir()  # this time the report cannot be written
+    with pytest.raises(OSError):
+        write_outputs(result, out)
+    # result.json comes last: a run that failed part-way shows none, not the earlier run's "ok"
+    assert not (out / "result.json").exists()
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]  # no temporary files left

@@ -2,18 +2,26 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
+import select
+import signal
+import subprocess
+import sys
+import time
 import urllib.request
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 from viewer_results import allegro_box_result, panda_pinch_result
 
 from handplan.results import write_result
 from handplan.scene import (
     NODES,
+    SERVER_STOP_TIMEOUT,
     nice_force_scale,
     scene_commands,
     scene_page,
@@ -272,3 +280,54 @@ def test_view_writes_the_scene_of_a_result_file(result, tmp_path):
     assert sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4) == len(
         result.fingers
     )
+
+
+VIEW_START_S = 120.0  # longest wait for `handplan view` to print its URL [s]
+VIEW_STOP_S = SERVER_STOP_TIMEOUT + 10.0  # longest wait for the viewer and its server to exit [s]
+
+
+def _start_view(result_path: Path) -> tuple[subprocess.Popen, str]:
+    """`handplan view RESULT` in a subprocess, with the URL it prints (stdout is a pipe, as under `tee`)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "handplan.cli", "view", str(result_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + VIEW_START_S
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            pytest.fail(f"handplan view exited early ({proc.returncode}): {proc.stderr.read()}")
+        ready, _, _ = select.select([proc.stdout], [], [], 0.2)
+        if ready:
+            match = re.search(r"open (http://127\.0\.0\.1:\d+/\S*)", proc.stdout.readline())
+            if match:
+                return proc, match.group(1)
+    proc.kill()
+    pytest.fail(f"handplan view printed no URL within {VIEW_START_S} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name)
+def test_view_stopped_by_a_signal_leaves_no_server(result, tmp_path, sig):
+    path = write_result(result, tmp_path / "result.json")
+    proc, url = _start_view(path)
+    servers: list[psutil.Process] = []
+    try:
+        servers = psutil.Process(proc.pid).children(recursive=True)
+        assert servers, "the live view runs its meshcat server in a child process"
+        with urllib.request.urlopen(url, timeout=10) as r:  # noqa: S310 (loopback)
+            assert b"MeshCat.Viewer" in r.read()
+        proc.send_signal(sig)
+        proc.wait(VIEW_STOP_S)
+        _, alive = psutil.wait_procs(servers, timeout=VIEW_STOP_S)
+        assert alive == [], f"meshcat server still running after {sig.name} to the viewer"
+        with pytest.raises(OSError):  # nothing answers on the port any more
+            urllib.request.urlopen(url, timeout=5)  # noqa: S310 (loopback)
+        if sig != signal.SIGKILL:
+            assert proc.returncode == 0 and "Traceback" not in proc.stderr.read()  # a normal end
+    finally:
+        for p in [psutil.Process(proc.pid), *servers] if proc.poll() is None else servers:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                p.kill()
+        proc.wait()
