@@ -75,14 +75,26 @@ def _file_identity(path: Path) -> dict[str, str]:
         return {"missing": str(path.absolute())}
 
 
-def _hand_identity(job: Job) -> Any:
+@functools.lru_cache(maxsize=8)
+def _hand_names_cached(_robots_mtime_ns: int) -> frozenset[str]:
     from handplan.hands import hand_names
+
+    return frozenset(hand_names())
+
+
+def _registered(name: str) -> bool:
+    """Whether ``name`` is a registered hand (the registry read again when robots/ changes)."""
+    from handplan.hands import robots_dir
+
+    return name in _hand_names_cached(robots_dir().stat().st_mtime_ns)
+
+
+def _hand_identity(job: Job) -> Any:
     from handplan.planner import job_hand_source
 
-    source = job_hand_source(job)
-    if isinstance(source, str) and source in hand_names():
-        return {"name": source}
-    path = Path(source).expanduser()
+    if _registered(job.hand):
+        return {"name": job.hand}
+    path = Path(job_hand_source(job)).expanduser()
     # A spec names its URDF relative to itself: its place matters as well as its bytes.
     return {"spec": str(path.absolute()), **_file_identity(path)}
 

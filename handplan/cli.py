@@ -191,11 +191,11 @@ def _plan_into(load: Callable[[], Any], out: Path, html: bool, quiet: bool = Fal
     _prepare_out(out, html)
     try:
         result = plan_job(load())
-    except HandplanError as e:
+        written = _write_outputs(result, out, html)
+    except HandplanError as e:  # bad input, or a page that cannot be drawn or written
         with contextlib.suppress(HandplanError):  # the original error is the one to report
             _write_outputs(PlanResult.invalid(str(e)), out, html)
         raise
-    written = _write_outputs(result, out, html)
     if not quiet:
         print(_summary(result))
         for p in written:
@@ -229,12 +229,17 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from handplan._paths import os_error_reason, writable_file
     from handplan.scene import view
 
-    html = None if args.html is None else writable_file(Path(args.html), "--html")
+    if args.html is None:
+        view(Path(args.result))  # the live view, until Ctrl-C, SIGTERM or SIGHUP
+        return EXIT_OK
+    html = writable_file(Path(args.html), "--html")
     try:
         written = view(Path(args.result), html=html)
     except OSError as e:
-        where = Path(e.filename) if e.filename is not None else (html or Path(args.result))
-        raise JobError(f"cannot write {str(where)!r}: {os_error_reason(e, where)}") from None
+        where = html if e.filename is None else Path(e.filename)
+        raise JobError(
+            f"--html {str(html)!r}: cannot write {str(where)!r}: {os_error_reason(e, where)}"
+        ) from None
     if written is not None:
         print(f"wrote {written}")
     return EXIT_OK
