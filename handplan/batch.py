@@ -14,13 +14,13 @@ Nothing is lost: workers return results, and the parent process alone appends th
 per job, flushed and fsync'd as each task's results arrive. Re-running the same command after a kill
 (SIGINT, SIGTERM or SIGKILL) plans only the jobs without a line; a torn last line left by a kill mid-write
 is cut off first.
+SIGINT/SIGTERM stop the submission, write what finishes within a grace period and exit with 130/143.
 
 Each record carries its job's fingerprint (``handplan._fingerprint``: a hash of the normalized job). A
 resume skips a job only when its record's fingerprint is the job's: if a record with the job's id holds
 another job (the results of another jobs file, or a job edited since), the batch stops before planning
 anything (JobError: exit 2) and names the ids. Records without a fingerprint (older files) are kept
 unchecked and counted in the summary.
-SIGINT/SIGTERM stop the submission, write what finishes within a grace period and exit with 130/143.
 
 An *internal* error (an unexpected exception in the planner, i.e. a bug, or a worker process that died
 planning the job) is not a result: it is reported, not written, so a re-run retries the job.
