@@ -27,3 +27,7 @@ class ObjectError(HandplanError, ValueError):
 
 class JobError(HandplanError, ValueError):
     """A job (YAML file, JSONL line or Python call) is malformed: wrong keys, types or values."""
+
+
+class SimulationError(HandplanError, ValueError):
+    """A plan cannot be simulated: it is not ok, or its hand, object or options are not supported."""

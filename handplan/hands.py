@@ -23,7 +23,7 @@ import math
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -67,6 +67,7 @@ SPEC_KEYS = {
     "nominal_posture": "mapping joint name -> number [rad] or [m]",
     "effort_limits": "mapping joint name (or glob, or 'default') -> number > 0 [N·m] or [N]",
     "pad_normals": "mapping finger name -> [x, y, z] unit vector in the tip frame",
+    "pd_gains": "mapping joint name (or glob, or 'default') -> [kp, kd], both >= 0 (simulation's PD actuators)",
     "packages": "mapping package name -> folder (relative to the spec's folder)",
     "description": "str",
 }
@@ -189,6 +190,8 @@ class Hand:
         root_link: the URDF's root link (the base B).
         pad_normals: finger -> (3,) read-only unit vector in the tip frame along which a flat pad faces,
             for fingers whose spec gives one (flat-pad grippers); empty for spherical tips.
+        pd_overrides: joint name, glob pattern or ``default`` -> (kp, kd) gains of the simulation's PD
+            actuator, kp [N·m/rad] or [N/m], kd [N·m·s/rad] or [N·s/m]; see :meth:`pd_gains`.
     """
 
     name: str
@@ -208,6 +211,7 @@ class Hand:
     links: tuple[str, ...]
     root_link: str
     pad_normals: Mapping[str, NDArray[np.float64]]
+    pd_overrides: Mapping[str, tuple[float, float]] = field(default_factory=lambda: MappingProxyType({}))
 
     # ---------------------------------------------------------------------------------------- queries
     @property
@@ -292,6 +296,23 @@ class Hand:
         if EFFORT_DEFAULT_KEY in ov:
             return float(ov[EFFORT_DEFAULT_KEY])
         return float(info.effort if urdf_limit is None else urdf_limit)
+
+    def pd_gains(self, joint: str) -> tuple[float, float] | None:
+        """The spec's (kp, kd) for ``joint``'s PD actuator in simulation, or None when the spec gives none.
+
+        Precedence as for effort limits: the exact name, the first matching glob, then ``default``.
+
+        Raises:
+            HandError: ``joint`` is not a movable joint of the hand.
+        """
+        self.joint(joint)
+        ov = self.pd_overrides
+        if joint in ov:
+            return ov[joint]
+        for key, value in ov.items():
+            if key != EFFORT_DEFAULT_KEY and _is_glob(key) and fnmatch.fnmatchcase(joint, key):
+                return value
+        return ov.get(EFFORT_DEFAULT_KEY)
 
     def effort_limits(self) -> dict[str, float]:
         """Effort limit of every movable joint, by name ([N·m] or [N]; see :meth:`effort_limit`)."""
@@ -666,6 +687,26 @@ def _build(path: Path) -> Hand:
             raise HandError(f"hand spec {path}: effort_limits {key!r} must be > 0, got {v!r}")
         efforts[key] = v
 
+    gains: dict[str, tuple[float, float]] = {}
+    for key, value in _as_mapping(path, "pd_gains", spec.get("pd_gains", {})).items():
+        if key != EFFORT_DEFAULT_KEY:
+            if _is_glob(key):
+                if not any(fnmatch.fnmatchcase(j, key) for j in joint_names):
+                    raise HandError(
+                        f"hand spec {path}: pd_gains pattern {key!r} matches no movable joint of "
+                        f"{urdf.name}; joints are: {', '.join(joint_names)}"
+                    )
+            else:
+                _check_joint("pd_gains", key)
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            raise HandError(f"hand spec {path}: pd_gains {key!r} must be [kp, kd], got {value!r}")
+        kp, kd = (_as_number(path, f"pd_gains.{key}", v) for v in value)
+        if not (math.isfinite(kp) and math.isfinite(kd) and kp >= 0.0 and kd >= 0.0 and kp + kd > 0.0):
+            raise HandError(
+                f"hand spec {path}: pd_gains {key!r} must be finite, >= 0 and not both 0, got {value!r}"
+            )
+        gains[key] = (kp, kd)
+
     X_WB = np.eye(4)
     if "mount" in spec:
         mount = _as_mapping(path, "mount", spec["mount"])
@@ -720,4 +761,5 @@ def _build(path: Path) -> Hand:
         links=tuple(links),
         root_link=root_link,
         pad_normals=MappingProxyType(pad_normals),
+        pd_overrides=MappingProxyType(gains),
     )

@@ -1,0 +1,14 @@
+"""Physics: a plan's hand and object in a Drake simulation, and the protocol that judges whether it holds.
+
+- :mod:`~handplan.simulation.plant`: the Drake plant (hand with PD actuators, free object, contact geometry
+  where the plan puts it), built once per hand and object and reset per test.
+- :mod:`~handplan.simulation.protocol`: :func:`simulate` and the tests ``hold``, ``gravity6``, ``lift``.
+- :mod:`~handplan.simulation.result`: :class:`SimulationResult`, the schema of simulation.json.
+
+Drake is imported on first use. The protocol is in docs/simulation.md.
+"""
+
+from handplan.simulation.protocol import TESTS, simulate
+from handplan.simulation.result import SimulationResult, SimulationTest, read_simulation, write_simulation
+
+__all__ = ["TESTS", "SimulationResult", "SimulationTest", "read_simulation", "simulate", "write_simulation"]
