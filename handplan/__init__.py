@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
+from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError, SimulationError
 from handplan.statics import (
     AttitudeResult,
     Grasp,
@@ -33,6 +33,8 @@ _LAZY = {
     "Hand": "handplan.hands",
     "plan": "handplan.planner",
     "PlanResult": "handplan.results",
+    "simulate": "handplan.simulation",
+    "SimulationResult": "handplan.simulation",
 }
 
 __all__ = [
@@ -43,6 +45,7 @@ __all__ = [
     "HandplanError",
     "JobError",
     "ObjectError",
+    "SimulationError",
     "contact_force_cost",
     "min_norm_forces",
     "optimal_attitude",

@@ -192,6 +192,25 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     return run_batch_cli(args)
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from handplan.results import read_result
+    from handplan.simulation import simulate, write_simulation
+
+    result = read_result(args.result)
+    tests = [t.strip() for t in args.tests.split(",") if t.strip()]
+    options: dict[str, Any] = {} if args.duration is None else {"duration_s": args.duration}
+    sim = simulate(result, tests, mu=args.mu, contact=args.contact, **options)
+    path = write_simulation(sim, Path(args.out) / "simulation.json")
+    print(f"simulation: {'passed' if sim.passed else 'failed'} (μ = {sim.mu:g}, {sim.contact} contact)")
+    for t in sim.tests:
+        print(
+            f"  {t.label:<12} {'pass' if t.passed else 'FAIL'}  {t.drift_mm:8.3f} mm {t.drift_deg:7.3f}°  "
+            f"(limits {t.tol_mm:g} mm, {t.tol_deg:g}°)"
+        )
+    print(f"{sim.sim_time_s:g} s simulated in {sim.wall_time_s:.2f} s; wrote {path}")
+    return EXIT_OK if sim.passed else EXIT_PLAN_FAILED
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``handplan`` command."""
     p = _Parser(prog="handplan", description="Grasp planning for robot hands.")
@@ -229,6 +248,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("result", help="result.json")
     s.add_argument("--html", help="write a static page instead of serving")
     s.set_defaults(func=_cmd_view)
+
+    s = sub.add_parser("simulate", help="simulate a plan in Drake: does the grasp hold? (docs/simulation.md)")
+    s.add_argument("result", help="result.json of an ok plan")
+    s.add_argument("--out", required=True, help="output folder for simulation.json")
+    s.add_argument("--tests", default="hold", help="comma-separated: hold, gravity6, lift (default hold)")
+    s.add_argument("--mu", type=float, help="friction coefficient to simulate (default: the plan's)")
+    s.add_argument("--contact", choices=("point", "hydroelastic"), default="point", help="contact model")
+    s.add_argument(
+        "--duration", type=float, default=2.0, help="hold and each gravity6 direction [s] (default 2)"
+    )
+    s.set_defaults(func=_cmd_simulate)
 
     s = sub.add_parser("batch", help="plan many jobs; resumable; local processes or Dask")
     s.add_argument("jobs", help="a JSONL file (one job a line, with an id) or a folder of job files")

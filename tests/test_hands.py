@@ -389,6 +389,11 @@ def test_malformed_yaml(tmp_path):
         ("effort_limits", {"thumb_*": 0.3}, "thumb_*"),
         ("pad_normals", {"f": [0, 0, 2]}, "unit"),
         ("pad_normals", {"g": [0, 0, 1]}, "'g'"),
+        ("pd_gains", {"elbow": [1.0, 0.1]}, "elbow"),
+        ("pd_gains", {"default": [1.0]}, "[kp, kd]"),
+        ("pd_gains", {"default": [-1.0, 0.1]}, "-1.0"),
+        ("pd_gains", {"default": [0.0, 0.0]}, "not both 0"),
+        ("pd_gains", {"thumb_*": [1.0, 0.1]}, "thumb_*"),
         ("colour", "red", "colour"),
         ("urdf", None, "urdf"),
     ],
@@ -397,6 +402,17 @@ def test_bad_spec_values_name_the_offender(tmp_path, key, value, needle):
     with pytest.raises(HandError) as e:
         load_hand(spec_with(tmp_path, **{key: value}))
     assert needle in str(e.value)
+
+
+def test_pd_gains_follow_the_effort_limits_precedence(tmp_path):
+    gains = {"default": [1.0, 0.1], "finger_*_to_middle_joint": [2.0, 0.2], "finger_base_to_upper_joint": [3.0, 0.3]}
+    hand = load_hand(spec_with(tmp_path, pd_gains=gains))
+    assert hand.pd_gains("finger_base_to_upper_joint") == (3.0, 0.3)  # exact name first
+    assert hand.pd_gains("finger_upper_to_middle_joint") == (2.0, 0.2)  # then a glob
+    assert hand.pd_gains("finger_middle_to_lower_joint") == (1.0, 0.1)  # then default
+    assert load_hand(spec_with(tmp_path)).pd_gains("finger_base_to_upper_joint") is None
+    with pytest.raises(HandError, match="knuckle"):
+        hand.pd_gains("knuckle")
 
 
 def test_unknown_joint_message_lists_valid_joints(tmp_path):

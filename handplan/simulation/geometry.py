@@ -29,6 +29,7 @@ __all__ = [
     "PAD_GRID",
     "PAD_SPHERE_RADIUS_M",
     "drake_shape_size",
+    "hull_depths",
     "object_shape",
     "pad_points",
     "palm_link",
@@ -127,6 +128,19 @@ def object_shape(shape: Shape, drake_geometry: Any) -> Any:
     raise SimulationError(
         f"cannot simulate an object of shape {kind!r}; shapes are box, sphere, cylinder, mesh"
     )
+
+
+def hull_depths(shape: Shape, p_OC: Array) -> Array:
+    """(n,) depth [m] of each point inside the convex hull of a mesh shape (0 on the hull, <0 outside).
+
+    A contact on a mesh lies on its hull unless it is in a concavity, where the hull (the geometry Drake
+    simulates for a mesh) would be touched instead, away from where the plan puts the finger.
+    """
+    hull = shape.as_trimesh().convex_hull
+    normals = np.asarray(hull.face_normals, dtype=float)  # (k, 3) outward
+    offsets = np.einsum("kj,kj->k", normals, np.asarray(hull.triangles, dtype=float)[:, 0])  # (k,)
+    p = np.atleast_2d(np.asarray(p_OC, dtype=float))  # (n, 3)
+    return np.min(offsets[None, :] - p @ normals.T, axis=1)
 
 
 def smallest_size(shape: Shape) -> float:

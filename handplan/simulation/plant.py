@@ -80,7 +80,7 @@ CONTACT_MODELS = ("point", "hydroelastic")
 LINK_GEOMETRY = ("tips", "links")
 POINT_STIFFNESS_N_PER_M = 1e5  # point-contact stiffness: 10 µm of penetration per newton [N/m]
 RELAXATION_TIME_S = 0.01  # SAP's linear dissipation time scale of a contact [s]
-HYDROELASTIC_MODULUS_PA = 1e6  # compliant hydroelastic modulus of tips, pads and object (rubber-like) [Pa]
+HYDROELASTIC_MODULUS_PA = 1e7  # compliant hydroelastic modulus of tips, pads and object (hard rubber) [Pa]
 HYDROELASTIC_RESOLUTION_FRACTION = 0.25  # mesh resolution hint as a fraction of a shape's smallest size [-]
 # Default PD gains, scaled by each joint's effort limit e: the PD alone reaches e at a position error of
 # FULL_EFFORT_ERROR (kp = e / error), and kd = kp · DAMPING_TIME (an over-damped servo; the URDFs carry no

@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handplan.errors import HandError, SimulationError
-from handplan.simulation.geometry import quaternion_wxyz
+from handplan.simulation.geometry import hull_depths, quaternion_wxyz
 from handplan.simulation.plant import CONTACT_MODELS, LINK_GEOMETRY, TIME_STEP_S, SimPlant, get_sim_plant
 from handplan.simulation.result import SimulationResult, SimulationTest
 from handplan.statics import DEFAULT_GRAVITY
@@ -66,6 +66,7 @@ LIFT_IK_TOL = 1e-7  # waypoint pose error ‖[rotation [rad]; position [m]]‖ [
 RECORD_PERIOD_S = 0.02  # sample period of the recorded time series [s]
 STEADY_WINDOW_S = 0.5  # steady contact forces: the mean over the last this much of a test [s]
 M_TO_MM = 1e3
+MESH_HULL_TOL_M = 1e-3  # a mesh contact may lie this far inside the mesh's convex hull [m]
 ANTIPARALLEL_TOL = 1e-9  # 1 + cos(angle) below which a direction counts as straight up [-]
 AXES = (  # gravity6: label, direction in O
     ("+x", (1, 0, 0)),
@@ -546,6 +547,15 @@ def simulate(
     mu_ = _resolve_mu(result, mu)
     names = _check_tests(tests, h, result.fingers)
     shape = object_from_dict(result.object)
+    if shape.shape == "mesh":
+        depth = hull_depths(shape, np.asarray(result.contacts_O, dtype=float))
+        deep = [(f, d) for f, d in zip(result.fingers, depth, strict=True) if d > MESH_HULL_TOL_M]
+        if deep:
+            raise SimulationError(
+                "the simulation models a mesh by its convex hull, but "
+                + ", ".join(f"finger {f!r}'s contact lies {d * M_TO_MM:.1f} mm inside it" for f, d in deep)
+                + f" (in a concavity; accepted: {MESH_HULL_TOL_M * M_TO_MM:g} mm); use a convex object"
+            )
 
     sp = get_sim_plant(h, shape, mu_, result.effort_limits, contact=contact, link_geometry=link_geometry)
     case = _Case(result, h, sp, mu_)
