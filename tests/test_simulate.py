@@ -131,13 +131,27 @@ def test_the_panda_gripper_stays_coupled_while_it_squeezes():
     assert "panda_finger_joint2" not in sim.gains  # one actuator drives both fingers
 
 
+def test_a_reset_plant_reproduces_a_fresh_plants_run():
+    """The plant is built once per hand and object; a reset must leave nothing of the previous test."""
+    from handplan.simulation import plant as sim_plant
+
+    result = planned("panda_pinch")
+    sim_plant._CACHE.clear()  # noqa: SLF001 - a fresh plant on purpose
+    fresh = simulate(result, duration_s=0.3).test("hold")
+    simulate(result, ["gravity6"], duration_s=0.1)  # other gravity, other commands, in between
+    again = simulate(result, duration_s=0.3).test("hold")
+    assert again.p_WO == fresh.p_WO and again.forces_W == fresh.forces_W and again.q_t == fresh.q_t
+
+
 # ------------------------------------------------------------------------------------------- geometry
 @pytest.mark.parametrize("hand", sorted(EXAMPLES))
 def test_contact_geometry_touches_the_object_where_the_plan_puts_it(hand):
     """At the planned configuration each finger's contact geometry touches the object at its contact."""
     result = planned(EXAMPLES[hand])
     h = load_hand(result.hand)
-    sp = get_sim_plant(h, object_from_dict(result.object), float(result.mu), result.effort_limits)
+    sp = get_sim_plant(
+        h, object_from_dict(result.object), float(result.mu), result.effort_limits, fingers=result.fingers
+    )
     X_SW = sp.X_SW(np.asarray(result.base_X_W))
     with sp.lock:
         sp.reset(result.q, X_SW @ np.asarray(result.X_WO), np.zeros(3))
@@ -162,10 +176,12 @@ def test_the_other_link_geometry_does_not_touch_unless_asked():
     result = planned("allegro_box")
     hand = load_hand(result.hand)
     shape = object_from_dict(result.object)
-    tips = get_sim_plant(hand, shape, float(result.mu), result.effort_limits)
-    links = get_sim_plant(hand, shape, float(result.mu), result.effort_limits, link_geometry="links")
+    args = (hand, shape, float(result.mu), result.effort_limits)
+    tips = get_sim_plant(*args, fingers=result.fingers)
+    links = get_sim_plant(*args, fingers=result.fingers, link_geometry="links")
     candidates = [len(sp.scene_graph.model_inspector().GetCollisionCandidates()) for sp in (tips, links)]
-    assert candidates[0] == len(hand.fingers)  # only the tip spheres can touch the object
+    assert len(result.fingers) < len(hand.fingers)  # the ring finger is not in the plan
+    assert candidates[0] == len(result.fingers)  # only the plan's tip spheres can touch the object
     assert candidates[1] > candidates[0]
 
 
@@ -190,7 +206,9 @@ def test_gravity6_feedforward_is_what_drake_computes_for_that_gravity():
     result = planned("allegro_box")
     hand = load_hand(result.hand)
     sim = simulate(result, ["gravity6"], duration_s=0.01)
-    sp = get_sim_plant(hand, object_from_dict(result.object), float(result.mu), result.effort_limits)
+    sp = get_sim_plant(
+        hand, object_from_dict(result.object), float(result.mu), result.effort_limits, fingers=result.fingers
+    )
     JacobianWrtVariable = pytest.importorskip("pydrake.multibody.tree").JacobianWrtVariable
     X_SW = sp.X_SW(np.asarray(result.base_X_W))
     R_WO = np.asarray(result.X_WO)[:3, :3]

@@ -130,6 +130,8 @@ class SimPlant:
         mu: Coulomb friction on every contact geometry [-].
         contact: ``"point"`` or ``"hydroelastic"``.
         link_geometry: ``"tips"`` or ``"links"`` (see the module docstring).
+        fingers: the fingers that touch (the plan's; default all): only they get contact geometry, another
+            finger's tip counts as link geometry.
         actuators: the :class:`Actuated` joints, in actuator (input port) order.
         joint_q: joint name -> index into the plant's positions (every movable hand joint).
         palm: the palm link's name (drift is measured relative to it).
@@ -144,6 +146,7 @@ class SimPlant:
         *,
         contact: str = "point",
         link_geometry: str = "tips",
+        fingers: Sequence[str] | None = None,
     ) -> None:
         if contact not in CONTACT_MODELS:
             raise SimulationError(
@@ -166,6 +169,7 @@ class SimPlant:
 
         self.hand, self.shape, self.mu = hand, shape, float(mu)
         self.contact, self.link_geometry = contact, link_geometry
+        self.fingers = hand.fingers if fingers is None else hand.check_fingers(fingers)
         self.lock = threading.Lock()
 
         builder = framework.DiagramBuilder()
@@ -187,7 +191,7 @@ class SimPlant:
             keep: set[str] | None = None
             if link_geometry == "tips":  # only flat pads need URDF geometry: their face places the pad
                 keep = set()
-                for f in hand.fingers:
+                for f in self.fingers:
                     if hand.tip_radius == 0.0:
                         keep |= welded_links(hand, hand.tip_frames[f])
             instances = parser.AddModelsFromString(strip_urdf(hand, keep), "urdf")
@@ -249,7 +253,7 @@ class SimPlant:
         # from the scene graph's inspector instead, once nothing is registered any more).
         self.finger_of_geometry: dict[Any, str] = {}
         tip_body: dict[str, Any] = {}
-        for f in hand.fingers:
+        for f in self.fingers:
             frame = plant.GetFrameByName(hand.tip_frames[f], self.hand_instance)
             tip_body[f] = frame.body()
             if hand.tip_radius > 0.0:
@@ -306,7 +310,7 @@ class SimPlant:
                 by_body.setdefault(body.index(), []).append(gid)
         hand_geoms = [g for gs in by_body.values() for g in gs]
         excluded: list[Any] = []
-        for f in hand.fingers:
+        for f in self.fingers:
             own = [g for g in by_body.get(tip_body[f].index(), []) if g not in self.finger_of_geometry]
             if not own:  # finger_edu: the tip is part of the lower link's mesh, on a body welded to it
                 own = [
@@ -474,6 +478,7 @@ def get_sim_plant(
     *,
     contact: str = "point",
     link_geometry: str = "tips",
+    fingers: Sequence[str] | None = None,
 ) -> SimPlant:
     """The cached :class:`SimPlant` for these arguments (built on first use, least recently used dropped)."""
     key = (
@@ -488,12 +493,15 @@ def get_sim_plant(
         tuple(sorted((k, float(v)) for k, v in effort_limits.items())),
         contact,
         link_geometry,
+        tuple(hand.fingers if fingers is None else fingers),
         tuple(sorted(hand.pd_overrides.items())),
     )
     with _CACHE_LOCK:
         plant = _CACHE.get(key)
         if plant is None:
-            plant = SimPlant(hand, shape, mu, effort_limits, contact=contact, link_geometry=link_geometry)
+            plant = SimPlant(
+                hand, shape, mu, effort_limits, contact=contact, link_geometry=link_geometry, fingers=fingers
+            )
             _CACHE[key] = plant
             while len(_CACHE) > PLANT_CACHE_SIZE:
                 _CACHE.popitem(last=False)

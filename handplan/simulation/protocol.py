@@ -557,7 +557,15 @@ def simulate(
                 + f" (in a concavity; accepted: {MESH_HULL_TOL_M * M_TO_MM:g} mm); use a convex object"
             )
 
-    sp = get_sim_plant(h, shape, mu_, result.effort_limits, contact=contact, link_geometry=link_geometry)
+    sp = get_sim_plant(
+        h,
+        shape,
+        mu_,
+        result.effort_limits,
+        contact=contact,
+        link_geometry=link_geometry,
+        fingers=result.fingers,
+    )
     case = _Case(result, h, sp, mu_)
     out: list[SimulationTest] = []
     with sp.lock:
