@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from handplan._pydrake import pydrake as _drake
 from handplan.errors import HandError, SimulationError
 from handplan.simulation.geometry import hull_depths, quaternion_wxyz
 from handplan.simulation.plant import CONTACT_MODELS, LINK_GEOMETRY, TIME_STEP_S, SimPlant, get_sim_plant
@@ -397,9 +398,7 @@ def _lift_path(case: _Case, arm: Sequence[str]) -> tuple[Array, Array]:
     """(K+1,) path parameters and (K+1, len(arm)) arm joint positions tracing the palm's straight lift."""
     sp = case.sp
     plant, ctx = sp.plant, sp.scratch_context
-    JacobianWrtVariable = __import__(
-        "pydrake.multibody.tree", fromlist=["JacobianWrtVariable"]
-    ).JacobianWrtVariable
+    JacobianWrtVariable = _drake("multibody.tree").JacobianWrtVariable
     positions = plant.GetPositions(ctx).copy()
     for name, i in sp.joint_q.items():
         positions[i] = float(case.q.get(name, case.hand.nominal_position(name)))
@@ -546,6 +545,16 @@ def simulate(
     h = _resolve_hand(result, hand)
     mu_ = _resolve_mu(result, mu)
     names = _check_tests(tests, h, result.fingers)
+    bad_limits = [
+        j
+        for j in h.joint_names
+        if not (isinstance(result.effort_limits.get(j), int | float) and result.effort_limits[j] > 0)
+    ]
+    if bad_limits:
+        raise SimulationError(
+            f"the plan gives no positive effort limit for joint(s) {', '.join(bad_limits)}; the simulation "
+            "clips each actuator at the limit the plan was checked against"
+        )
     shape = object_from_dict(result.object)
     if shape.shape == "mesh":
         depth = hull_depths(shape, np.asarray(result.contacts_O, dtype=float))

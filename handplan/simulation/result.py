@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from handplan.errors import JobError
+from handplan.errors import JobError, SimulationError
 
 __all__ = [
     "SIMULATION_SCHEMA_VERSION",
@@ -140,12 +140,12 @@ class SimulationResult:
         """The test of that label (``hold``, ``lift``, ``gravity6 -z``, …).
 
         Raises:
-            JobError: no such test (the labels are listed).
+            SimulationError: no such test (the labels are listed).
         """
         for t in self.tests:
             if t.label == label:
                 return t
-        raise JobError(f"no test {label!r}; tests are: {', '.join(t.label for t in self.tests)}")
+        raise SimulationError(f"no test {label!r}; tests are: {', '.join(t.label for t in self.tests)}")
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON schema of simulation.json (docs/simulation.md)."""
