@@ -201,13 +201,18 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     options: dict[str, Any] = {} if args.duration is None else {"duration_s": args.duration}
     sim = simulate(result, tests, mu=args.mu, contact=args.contact, **options)
     path = write_simulation(sim, Path(args.out) / "simulation.json")
+    written = [path]
+    if not args.no_html:  # the plan's report with the simulation's section
+        from handplan.report import write_report
+
+        written.append(write_report(result, Path(args.out) / "report.html", simulation=sim))
     print(f"simulation: {'passed' if sim.passed else 'failed'} (μ = {sim.mu:g}, {sim.contact} contact)")
     for t in sim.tests:
         print(
             f"  {t.label:<12} {'pass' if t.passed else 'FAIL'}  {t.drift_mm:8.3f} mm {t.drift_deg:7.3f}°  "
             f"(limits {t.tol_mm:g} mm, {t.tol_deg:g}°)"
         )
-    print(f"{sim.sim_time_s:g} s simulated in {sim.wall_time_s:.2f} s; wrote {path}")
+    print(f"{sim.sim_time_s:g} s simulated in {sim.wall_time_s:.2f} s; wrote {', '.join(map(str, written))}")
     return EXIT_OK if sim.passed else EXIT_PLAN_FAILED
 
 
@@ -256,8 +261,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--mu", type=float, help="friction coefficient to simulate (default: the plan's)")
     s.add_argument("--contact", choices=("point", "hydroelastic"), default="point", help="contact model")
     s.add_argument(
-        "--duration", type=float, default=2.0, help="hold and each gravity6 direction [s] (default 2)"
+        "--duration", type=float, help="length of hold and of each gravity6 direction [s] (default 2)"
     )
+    s.add_argument("--no-html", action="store_true", help="write simulation.json only (no report.html)")
     s.set_defaults(func=_cmd_simulate)
 
     s = sub.add_parser("batch", help="plan many jobs; resumable; local processes or Dask")

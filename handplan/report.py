@@ -10,6 +10,9 @@ Sections (each a ``<section id=...>``):
 * ``attitude-map``: V over every attitude, an equirectangular heat map over the paper's angles
   (θ azimuth, φ polar from O's −z) of the minimum-norm cost, with the theorem's optimum and the chosen
   attitude marked (NaN, where no contact forces balance gravity, is left blank); in 2D a curve V(θ);
+* ``simulation`` (when a :class:`~handplan.simulation.SimulationResult` is given, e.g. by
+  ``handplan simulate``): per test the verdict, the drifts against their limits, the steady contact forces
+  beside the commanded ones, and a plot of the drift over time;
 * ``scene``: the 3D scene (scene.py's static page) in an ``<iframe srcdoc>``.
 
 Plots are drawn with matplotlib's Agg canvas (no pyplot state, no display) and embedded as base64 PNG:
@@ -43,6 +46,8 @@ MAP_FIGSIZE = (8.0, 4.2)  # [in]
 BAR_HEIGHT_PER_JOINT = 0.28  # [in]
 NORMAL_FORCE_TOL = 1e-9  # [N] a normal force below this needs infinite friction
 SCENE_IFRAME_HEIGHT = 560  # [px]
+DRIFT_FIGSIZE = (8.0, 3.2)  # [in]
+DRIFT_PLOT_LIMITS = 3.0  # the drift axes end at this many times the largest pass limit [-]
 
 
 # -------------------------------------------------------------------------------------------- data
@@ -260,6 +265,58 @@ def _torque_plot(result: PlanResult) -> str:
     return _png(fig)
 
 
+def _drift_plot(sim: Any) -> str:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=DRIFT_FIGSIZE)
+    ax_mm, ax_deg = fig.subplots(1, 2)
+    for t in sim.tests:
+        line = ax_mm.plot(t.t_s, t.drift_mm_t, label=t.label, linewidth=1.2)[0]
+        ax_deg.plot(t.t_s, t.drift_deg_t, color=line.get_color(), linewidth=1.2)
+    for ax, tol_key, series_key in ((ax_mm, "tol_mm", "drift_mm_t"), (ax_deg, "tol_deg", "drift_deg_t")):
+        tols = [getattr(t, tol_key) for t in sim.tests]
+        for tol in sorted(set(tols)):
+            ax.axhline(tol, color="black", linestyle="--", linewidth=0.8)
+        top = max(max(tols), *(max(getattr(t, series_key)) for t in sim.tests))
+        ax.set_ylim(0.0, min(1.15 * top, DRIFT_PLOT_LIMITS * max(tols)))  # a dropped object leaves the axes
+        ax.set_xlabel("t [s]")
+    ax_mm.set_ylabel("COM drift relative to the palm [mm]")
+    ax_deg.set_ylabel("rotation relative to the palm [°]")
+    ax_mm.legend(fontsize=7, loc="upper left")
+    fig.suptitle("drift over time (dashed: pass limits; curves above the axes left the hand)", fontsize=9)
+    return _png(fig)
+
+
+def _simulation(sim: Any) -> str:
+    head = (
+        "<tr><th>test</th><th>verdict</th><th>drift [mm]</th><th>rotation [°]</th><th>limits</th>"
+        "<th>steady forces f_W [N] (commanded)</th></tr>"
+    )
+    body = ""
+    for t in sim.tests:
+        cls = "ok" if t.passed else "fail"
+        forces = "<br>".join(
+            f"{html.escape(f)}: {_vec(s, 3)} ({_vec(c, 3)})"
+            for f, s, c in zip(sim.fingers, t.steady_forces_W, t.planned_forces_W, strict=False)
+        )
+        body += (
+            f'<tr data-test="{html.escape(t.label)}"><td>{html.escape(t.label)}</td>'
+            f'<td class="{cls}">{"pass" if t.passed else "FAIL"}</td><td>{_fmt(t.drift_mm, 3)}</td>'
+            f"<td>{_fmt(t.drift_deg, 3)}</td><td>{_fmt(t.tol_mm)} mm, {_fmt(t.tol_deg)}°</td><td>{forces}</td></tr>"
+        )
+    verdict = "passed" if sim.passed else "failed"
+    note = (
+        f"Drake, {sim.contact} contact, μ = {_fmt(sim.mu)}, step {_fmt(sim.time_step_s * 1000)} ms; the hand "
+        f"PD-held at the planned q with the plan's torques as feed-forward; drift relative to {sim.palm}. "
+        f"{_fmt(sim.sim_time_s)} s simulated in {_fmt(sim.wall_time_s, 3)} s. See docs/simulation.md."
+    )
+    return (
+        f'<section id="simulation"><h2>Simulation: <span class="{"ok" if sim.passed else "fail"}">{verdict}'
+        f'</span></h2><table class="grid">{head}{body}</table>'
+        f"{_img(_drift_plot(sim), 'drift over time', 'drift-plot')}<p class=note>{html.escape(note)}</p></section>"
+    )
+
+
 # ------------------------------------------------------------------------------------------- page
 def _fmt(x: Any, digits: int = 4) -> str:
     if x is None:
@@ -418,11 +475,13 @@ iframe { width: 100%; border: 1px solid #ccc; }
 """
 
 
-def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any] | None = None) -> str:
+def report_html(
+    result: PlanResult, *, scene: bool = True, page: tuple[str, Any] | None = None, simulation: Any = None
+) -> str:
     """Return the report page as HTML text (self-contained: inline CSS, base64 plots, the scene in srcdoc).
 
     ``page`` is a ready ``scene_page(result)`` (html, info) to embed, so a caller that also writes
-    scene.html draws the scene once.
+    scene.html draws the scene once. ``simulation``: a SimulationResult of this plan, shown in its section.
     """
     scene_part = ""
     force_scale = None
@@ -449,7 +508,7 @@ def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any]
         f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
         f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>"
         f"{_summary(result)}{_forces(result, force_scale)}{_torques(result)}{_attitude_map(result)}"
-        f"{scene_part}</body></html>\n"
+        f"{'' if simulation is None else _simulation(simulation)}{scene_part}</body></html>\n"
     )
 
 

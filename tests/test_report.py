@@ -136,3 +136,18 @@ def test_write_report_writes_one_file(result, tmp_path):
     out = write_report(result, tmp_path / "sub" / "report.html")
     assert out.is_file() and list(out.parent.iterdir()) == [out]
     assert '<section id="scene">' in out.read_text()
+
+
+def test_simulation_section_lists_every_test_with_its_verdict_and_drift(result):
+    from handplan.simulation import simulate
+
+    sim = simulate(result, ["hold", "gravity6"], mu=0.8, duration_s=0.05)  # the theorem's plan, some friction
+    page = report_html(result, scene=False, simulation=sim)
+    assert '<section id="simulation">' in page and '<section id="simulation">' not in report_html(
+        result, scene=False
+    )
+    section = page.split('<section id="simulation">')[1].split("</section>")[0]
+    for t in sim.tests:
+        row = section.split(f'data-test="{t.label}"')[1].split("</tr>")[0]
+        assert ("pass" if t.passed else "FAIL") in row and f"{t.drift_mm:.3g}" in row
+    assert section.count("data:image/png;base64,") == 1  # the drift plot

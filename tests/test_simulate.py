@@ -311,10 +311,11 @@ def test_cli_simulate_exit_codes(tmp_path, capsys):
     write_result(planned("panda_pinch"), pinch)
     assert cli.main(["simulate", str(ok), "--out", str(tmp_path / "a"), "--duration", "0.2"]) == 0
     assert read_simulation(tmp_path / "a" / "simulation.json").passed
-    code = cli.main(
-        ["simulate", str(pinch), "--out", str(tmp_path / "b"), "--mu", str(SCANT_MU), "--duration", "0.5"]
-    )
-    assert code == 3 and not read_simulation(tmp_path / "b" / "simulation.json").passed
+    assert '<section id="simulation">' in (tmp_path / "a" / "report.html").read_text()
+    args = ["--mu", str(SCANT_MU), "--duration", "0.5", "--no-html"]
+    assert cli.main(["simulate", str(pinch), "--out", str(tmp_path / "b"), *args]) == 3
+    assert not read_simulation(tmp_path / "b" / "simulation.json").passed
+    assert not (tmp_path / "b" / "report.html").exists()
     assert cli.main(["simulate", str(ok), "--out", str(tmp_path / "c"), "--tests", "hold,lift"]) == 2
     err = capsys.readouterr().err
     assert "lift" in err and "Traceback" not in err and not (tmp_path / "c").exists()
