@@ -2,6 +2,8 @@
 
 - :mod:`~handplan.simulation.plant`: the Drake plant (hand with PD actuators, free object, contact geometry
   where the plan puts it), built once per hand and object and reset per test.
+- :mod:`~handplan.simulation.geometry`: contact geometry (tip spheres, pad grids), the palm, the URDF as read.
+- :mod:`~handplan.simulation.runner`: one run of a test: frames, command schedule, the record.
 - :mod:`~handplan.simulation.protocol`: :func:`simulate` and the tests ``hold``, ``gravity6``, ``lift``.
 - :mod:`~handplan.simulation.result`: :class:`SimulationResult`, the schema of simulation.json.
 

@@ -1,7 +1,7 @@
 """The Drake plant of a simulation: the hand with PD actuators, a free object, contact where the plan puts it.
 
-One :class:`SimPlant` is built per (hand, object, friction, contact model, effort limits) and cached; a
-test resets its context instead of rebuilding it. What it holds:
+One :class:`SimPlant` is built per (hand, object, friction, effort limits, contact model, link geometry,
+touching fingers) and cached; a test resets its context instead of rebuilding it. What it holds:
 
 - A discrete ``MultibodyPlant`` (``time_step`` = :data:`TIME_STEP_S`) with the SAP contact solver, point
   contact (default) or hydroelastic with point fallback.
@@ -15,10 +15,12 @@ test resets its context instead of rebuilding it. What it holds:
   coupled by a coupler constraint (Drake's parser adds it for SAP; added here when it does not) and are
   not actuated: their leader's actuator carries ``τ_leader + multiplier·τ_follower`` (virtual work
   through ``q_f = multiplier·q_l + offset``) and is limited by ``e_leader + |multiplier|·e_follower``.
-- Contact geometry: a sphere of radius ``tip_radius`` at each tip frame (the plan's fingertip model; the
-  URDF's own tip geometry is filtered out, since finger_edu's tip is part of its lower-link mesh, whose
-  convex hull Drake would take). A flat-pad finger (``tip_radius`` 0 and a pad normal: the Panda) touches
-  with its tip body's URDF collision boxes, whose face is the pad frame. Every other link geometry is
+- Contact geometry, for the plan's fingers: a sphere of radius ``tip_radius`` at each tip frame (the
+  plan's fingertip model; the URDF's own tip geometry is filtered out, since finger_edu's tip is part of
+  its lower-link mesh, whose convex hull Drake would take). A flat-pad finger (``tip_radius`` 0 and a pad
+  normal: the Panda) touches with a grid of small spheres on the face of its tip body's collision box
+  that carries the pad frame (:func:`~handplan.simulation.geometry.pad_points`), or in hydroelastic
+  contact with the box itself. Every other link geometry (other fingers' tips included) is
   filtered out against the object (``link_geometry="tips"``, the default: the simulation checks that the
   *planned contacts* hold the object, and a palm or a proximal link catching it would hide a failure),
   or kept (``"links"``: the URDF's collision geometry, meshes as their convex hulls). Hand–hand collision
@@ -158,42 +160,84 @@ class SimPlant:
             )
         if not (math.isfinite(mu) and mu >= 0.0):
             raise SimulationError(f"friction coefficient mu must be finite and >= 0, got {mu!r}")
-        geom = _drake("geometry")
-        RigidTransform = _drake("math").RigidTransform
-        mb_plant = _drake("multibody.plant")
-        mb_tree = _drake("multibody.tree")
-        CoulombFriction = mb_plant.CoulombFriction
-        Parser = _drake("multibody.parsing").Parser
-        framework = _drake("systems.framework")
-        Simulator = _drake("systems.analysis").Simulator
-
         self.hand, self.shape, self.mu = hand, shape, float(mu)
         self.contact, self.link_geometry = contact, link_geometry
         self.fingers = hand.fingers if fingers is None else hand.check_fingers(fingers)
         self.lock = threading.Lock()
+        self._geom = _drake("geometry")
+        mb_plant = _drake("multibody.plant")
 
-        builder = framework.DiagramBuilder()
+        builder = _drake("systems.framework").DiagramBuilder()
         config = mb_plant.MultibodyPlantConfig(
             time_step=TIME_STEP_S,
             discrete_contact_approximation="sap",
             contact_model="point" if contact == "point" else "hydroelastic_with_fallback",
         )
         plant, scene_graph = mb_plant.AddMultibodyPlant(config, builder)
-        parser = Parser(plant)
+        self.plant, self.scene_graph = plant, scene_graph
+        n_constraints = plant.num_constraints()
+        bodies = self._add_hand()
+        self._add_actuators(effort_limits, n_constraints)
+        self.finger_of_geometry: dict[Any, str] = {}  # contact geometry id -> finger
+        tip_bodies = self._add_contact_geometry()
+        self._add_object()
+        plant.Finalize()
+        self._filter_geometry(bodies, tip_bodies)
+
+        self.diagram = builder.Build()
+        self.simulator = _drake("systems.analysis").Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
+        self.default_context = self.context.Clone()
+        self.scratch_context = plant.CreateDefaultContext()  # kinematics off the simulated state
+        self.joint_q: dict[str, int] = {}
+        self.joint_v: dict[str, int] = {}
+        for j in hand.joints:
+            joint = plant.GetJointByName(j.name, self.hand_instance)
+            self.joint_q[j.name] = joint.position_start()
+            self.joint_v[j.name] = joint.velocity_start()
+        s = self.object_body.floating_positions_start()
+        self.object_q = np.arange(s, s + 7)
+        self.palm = palm_link(hand)
+        self.palm_frame = plant.GetFrameByName(self.palm, self.hand_instance)
+        self.object_frame = self.object_body.body_frame()
+        self.desired_state_port = plant.get_desired_state_input_port(self.hand_instance)
+        self.actuation_port = plant.get_actuation_input_port(self.hand_instance)
+        self.contact_port = plant.get_contact_results_output_port()
+
+    # ---- building --------------------------------------------------------------------------------------
+    def _props(self, size: float) -> Any:
+        """Proximity properties of a contact geometry of smallest extent ``size`` [m]."""
+        geom = self._geom
+        p = geom.ProximityProperties()
+        friction = _drake("multibody.plant").CoulombFriction(self.mu, self.mu)
+        geom.AddContactMaterial(
+            dissipation=None, point_stiffness=POINT_STIFFNESS_N_PER_M, friction=friction, properties=p
+        )
+        p.AddProperty("material", "relaxation_time", RELAXATION_TIME_S)
+        if self.contact == "hydroelastic":
+            geom.AddCompliantHydroelasticProperties(
+                HYDROELASTIC_RESOLUTION_FRACTION * size, HYDROELASTIC_MODULUS_PA, p
+            )
+        return p
+
+    def _add_hand(self) -> list[Any]:
+        """Parse the URDF, weld its root at X_SB = hand.X_WB; return the hand's bodies."""
+        hand, plant = self.hand, self.plant
+        parser = _drake("multibody.parsing").Parser(plant)
         for pkg, folder in hand.package_map.items():
             if not parser.package_map().Contains(pkg):
                 parser.package_map().Add(pkg, str(folder))
+        keep: set[str] | None = None
+        if self.link_geometry == "tips":  # only flat pads need URDF geometry: their face places the pad
+            keep = set()
+            if hand.tip_radius == 0.0:
+                for f in self.fingers:
+                    keep |= welded_links(hand, hand.tip_frames[f])
         drake_log = logging.getLogger("drake")
         level = drake_log.level
         drake_log.setLevel(logging.ERROR)  # the URDFs' missing-inertia and friction notes are not ours
-        n_constraints = plant.num_constraints()
         try:
-            keep: set[str] | None = None
-            if link_geometry == "tips":  # only flat pads need URDF geometry: their face places the pad
-                keep = set()
-                for f in self.fingers:
-                    if hand.tip_radius == 0.0:
-                        keep |= welded_links(hand, hand.tip_frames[f])
             instances = parser.AddModelsFromString(strip_urdf(hand, keep), "urdf")
         except RuntimeError as exc:  # pragma: no cover - a registered hand parses
             raise SimulationError(
@@ -202,15 +246,18 @@ class SimPlant:
         finally:
             drake_log.setLevel(level)
         self.hand_instance = instances[0]
-        bodies = [b for mi in instances for b in (plant.get_body(i) for i in plant.GetBodyIndices(mi))]
-
         # The root on the nominal base pose (for a floating hand too: the palm is held).
         root = plant.GetBodyByName(hand.root_link, self.hand_instance)
         self.X_SB = np.asarray(hand.X_WB, dtype=float)
         if root.index() != plant.world_body().index():
+            RigidTransform = _drake("math").RigidTransform
             plant.WeldFrames(plant.world_frame(), root.body_frame(), RigidTransform(self.X_SB))
+        return [b for mi in instances for b in (plant.get_body(i) for i in plant.GetBodyIndices(mi))]
 
-        # Actuators: every movable joint but the mimic followers, which a coupler constraint moves.
+    def _add_actuators(self, effort_limits: Mapping[str, float], n_constraints: int) -> None:
+        """A PD actuator per movable joint but the mimic followers, which a coupler constraint moves."""
+        hand, plant = self.hand, self.plant
+        PdControllerGains = _drake("multibody.tree").PdControllerGains
         mimic = {j.name: (j.mimic, j.multiplier, j.offset) for j in hand.joints if j.mimic is not None}
         self.actuators: list[Actuated] = []
         for j in hand.joints:
@@ -218,11 +265,12 @@ class SimPlant:
                 continue
             followers = tuple((f, mult) for f, (lead, mult, _) in mimic.items() if lead == j.name)
             e = float(effort_limits[j.name]) + sum(abs(m) * float(effort_limits[f]) for f, m in followers)
-            gains = hand.pd_gains(j.name) or default_gains(float(effort_limits[j.name]), j.type)
+            kp, kd = hand.pd_gains(j.name) or default_gains(float(effort_limits[j.name]), j.type)
             joint = plant.GetJointByName(j.name, self.hand_instance)
-            act = plant.AddJointActuator(f"handplan_{j.name}", joint, e)
-            act.set_controller_gains(mb_tree.PdControllerGains(p=gains[0], d=gains[1]))
-            self.actuators.append(Actuated(j.name, followers, gains[0], gains[1], e))
+            plant.AddJointActuator(f"handplan_{j.name}", joint, e).set_controller_gains(
+                PdControllerGains(p=kp, d=kd)
+            )
+            self.actuators.append(Actuated(j.name, followers, kp, kd, e))
         if plant.num_constraints() - n_constraints < len(mimic):  # pragma: no cover - Drake parses <mimic>
             for f, (lead, mult, off) in mimic.items():
                 plant.AddCouplerConstraint(
@@ -232,37 +280,26 @@ class SimPlant:
                     off,
                 )
 
-        # Contact geometry.
-        def props(size: float) -> Any:
-            p = geom.ProximityProperties()
-            geom.AddContactMaterial(
-                dissipation=None,
-                point_stiffness=POINT_STIFFNESS_N_PER_M,
-                friction=CoulombFriction(self.mu, self.mu),
-                properties=p,
-            )
-            p.AddProperty("material", "relaxation_time", RELAXATION_TIME_S)
-            if contact == "hydroelastic":
-                geom.AddCompliantHydroelasticProperties(
-                    HYDROELASTIC_RESOLUTION_FRACTION * size, HYDROELASTIC_MODULUS_PA, p
-                )
-            return p
+    def _add_contact_geometry(self) -> dict[str, Any]:
+        """Tip spheres (or a pad's sphere grid) on the plan's fingers; return finger -> tip body.
 
-        # Tip spheres now; the URDF's geometry is sorted out after Finalize (ids read from the plant's
-        # per-body lists alias its internal vectors, which later registrations change: the ids are taken
-        # from the scene graph's inspector instead, once nothing is registered any more).
-        self.finger_of_geometry: dict[Any, str] = {}
-        tip_body: dict[str, Any] = {}
+        The URDF's own geometry is sorted out after Finalize: ids read from the plant's per-body lists
+        alias its internal vectors, which later registrations change, so they are read from the scene
+        graph's inspector once nothing is registered any more.
+        """
+        hand, plant, geom = self.hand, self.plant, self._geom
+        RigidTransform = _drake("math").RigidTransform
+        tip_bodies: dict[str, Any] = {}
         for f in self.fingers:
             frame = plant.GetFrameByName(hand.tip_frames[f], self.hand_instance)
-            tip_body[f] = frame.body()
+            tip_bodies[f] = frame.body()
             if hand.tip_radius > 0.0:
                 gid = plant.RegisterCollisionGeometry(
                     frame.body(),
                     RigidTransform(frame.GetFixedPoseInBodyFrame()),
                     geom.Sphere(hand.tip_radius),
                     TIP_GEOMETRY_PREFIX + f,
-                    props(2.0 * hand.tip_radius),
+                    self._props(2.0 * hand.tip_radius),
                 )
                 self.finger_of_geometry[gid] = f
             elif f not in hand.pad_normals:
@@ -271,35 +308,41 @@ class SimPlant:
                     f"0 m and it has no pad normal (a flat pad touches with its tip link's collision boxes)"
                 )
             else:
-                body, points_B = pad_points(plant, scene_graph, hand, f, frame)
-                if contact == "point":  # the pad face as a grid of small spheres (a face-on-face box pair
-                    # would touch at one corner that jumps between steps)
+                body, points_B = pad_points(plant, self.scene_graph, hand, f, frame)
+                if self.contact == "point":  # the pad face as a grid of small spheres (a face-on-face box
+                    # pair would touch at one corner that jumps between steps)
                     for k, p_B in enumerate(points_B):
                         gid = plant.RegisterCollisionGeometry(
                             body,
                             RigidTransform(p_B),
                             geom.Sphere(PAD_SPHERE_RADIUS_M),
                             f"{TIP_GEOMETRY_PREFIX}{f}_{k}",
-                            props(2.0 * PAD_SPHERE_RADIUS_M),
+                            self._props(2.0 * PAD_SPHERE_RADIUS_M),
                         )
                         self.finger_of_geometry[gid] = f
+        return tip_bodies
 
-        # The object.
-        obj_instance = plant.AddModelInstance(OBJECT_BODY_NAME)
+    def _add_object(self) -> None:
+        """The object: a free body with the shape's mass, COM and inertia, and its contact geometry."""
+        shape, plant = self.shape, self.plant
+        mb_tree = _drake("multibody.tree")
+        instance = plant.AddModelInstance(OBJECT_BODY_NAME)
         I_Ocom = mb_tree.RotationalInertia(*inertia_args(np.asarray(shape.inertia_O, dtype=float)))
         M = mb_tree.SpatialInertia.MakeFromCentralInertia(
             shape.mass, np.asarray(shape.com_O, dtype=float), I_Ocom
         )
-        self.object_body = plant.AddRigidBody(OBJECT_BODY_NAME, obj_instance, M)
+        self.object_body = plant.AddRigidBody(OBJECT_BODY_NAME, instance, M)
         self.object_geometry = plant.RegisterCollisionGeometry(
             self.object_body,
-            RigidTransform(),
-            object_shape(shape, geom),
+            _drake("math").RigidTransform(),
+            object_shape(shape, self._geom),
             "object",
-            props(smallest_size(shape)),
+            self._props(smallest_size(shape)),
         )
-        plant.Finalize()
 
+    def _filter_geometry(self, bodies: Sequence[Any], tip_bodies: Mapping[str, Any]) -> None:
+        """After Finalize: what of the URDF's geometry may touch the object, and hand–hand collision off."""
+        hand, plant, scene_graph, geom = self.hand, self.plant, self.scene_graph, self._geom
         inspector = scene_graph.model_inspector()
         source = plant.get_source_id()
         hand_bodies = {b.index() for b in bodies}
@@ -309,26 +352,26 @@ class SimPlant:
             if body is not None and body.index() in hand_bodies:
                 by_body.setdefault(body.index(), []).append(gid)
         hand_geoms = [g for gs in by_body.values() for g in gs]
+
+        def assign(gid: Any) -> None:
+            props = self._props(drake_shape_size(inspector.GetShape(gid)))
+            scene_graph.AssignRole(source, gid, props, geom.RoleAssign.kReplace)
+
         excluded: list[Any] = []
         for f in self.fingers:
-            own = [g for g in by_body.get(tip_body[f].index(), []) if g not in self.finger_of_geometry]
+            own = [g for g in by_body.get(tip_bodies[f].index(), []) if g not in self.finger_of_geometry]
             if not own:  # finger_edu: the tip is part of the lower link's mesh, on a body welded to it
                 own = [
                     g
-                    for b in plant.GetBodiesWeldedTo(tip_body[f])
+                    for b in plant.GetBodiesWeldedTo(tip_bodies[f])
                     for g in by_body.get(b.index(), [])
                     if g not in self.finger_of_geometry
                 ]
-            if hand.tip_radius > 0.0 or contact == "point":
+            if hand.tip_radius > 0.0 or self.contact == "point":
                 excluded += own  # replaced by the tip sphere or the pad's spheres
             elif own:  # a flat pad in hydroelastic contact: its tip body's boxes
                 for gid in own:
-                    scene_graph.AssignRole(
-                        source,
-                        gid,
-                        props(drake_shape_size(inspector.GetShape(gid))),
-                        geom.RoleAssign.kReplace,
-                    )
+                    assign(gid)
                     self.finger_of_geometry[gid] = f
             else:
                 raise SimulationError(
@@ -336,13 +379,11 @@ class SimPlant:
                     f"{hand.tip_frames[f]!r} and the links welded to it have no collision geometry"
                 )
         others = [g for g in hand_geoms if g not in self.finger_of_geometry and g not in excluded]
-        if link_geometry == "tips":
+        if self.link_geometry == "tips":
             excluded += others
         else:
             for gid in others:
-                scene_graph.AssignRole(
-                    source, gid, props(drake_shape_size(inspector.GetShape(gid))), geom.RoleAssign.kReplace
-                )
+                assign(gid)
         filters = scene_graph.collision_filter_manager()
         filters.Apply(geom.CollisionFilterDeclaration().ExcludeWithin(geom.GeometrySet(hand_geoms)))
         if excluded:
@@ -351,32 +392,6 @@ class SimPlant:
                     geom.GeometrySet(excluded), geom.GeometrySet(self.object_geometry)
                 )
             )
-
-        self.diagram = builder.Build()
-        self.plant, self.scene_graph = plant, scene_graph
-        self.simulator = Simulator(self.diagram)
-        self.context = self.simulator.get_mutable_context()
-        self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
-        self.default_context = self.context.Clone()
-        self.scratch_context = plant.CreateDefaultContext()  # kinematics off the simulated state
-
-        self.joint_q: dict[str, int] = {}
-        self.joint_v: dict[str, int] = {}
-        for j in hand.joints:
-            joint = plant.GetJointByName(j.name, self.hand_instance)
-            self.joint_q[j.name] = joint.position_start()
-            self.joint_v[j.name] = joint.velocity_start()
-        s = self.object_body.floating_positions_start()
-        self.object_q = np.arange(s, s + 7)
-        sv = self.object_body.floating_velocities_start_in_v()
-        self.object_v = np.arange(sv, sv + 6)
-        self.palm = palm_link(hand)
-        self.palm_frame = plant.GetFrameByName(self.palm, self.hand_instance)
-        self.object_frame = self.object_body.body_frame()
-        self.desired_state_port = plant.get_desired_state_input_port(self.hand_instance)
-        self.actuation_port = plant.get_actuation_input_port(self.hand_instance)
-        self.contact_port = plant.get_contact_results_output_port()
-        self.object_index = self.object_body.index()
 
     # ---- frames --------------------------------------------------------------------------------------
     def X_SW(self, X_WB: Array) -> Array:

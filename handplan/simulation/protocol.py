@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -40,10 +40,10 @@ from numpy.typing import NDArray
 
 from handplan._pydrake import pydrake as _drake
 from handplan.errors import HandError, SimulationError
-from handplan.simulation.geometry import hull_depths, quaternion_wxyz
-from handplan.simulation.plant import CONTACT_MODELS, LINK_GEOMETRY, TIME_STEP_S, SimPlant, get_sim_plant
+from handplan.simulation.geometry import hull_depths
+from handplan.simulation.plant import CONTACT_MODELS, LINK_GEOMETRY, TIME_STEP_S, get_sim_plant
 from handplan.simulation.result import SimulationResult, SimulationTest
-from handplan.statics import DEFAULT_GRAVITY
+from handplan.simulation.runner import M_TO_MM, Case, clipped, constant, run, test_result
 
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.hands import Hand
@@ -64,11 +64,7 @@ LIFT_HOLD_S = 1.0  # [s]
 LIFT_WAYPOINTS = 20  # differential-IK waypoints along the lift [-]
 LIFT_IK_ITERATIONS = 30  # Newton steps per waypoint, at most [-]
 LIFT_IK_TOL = 1e-7  # waypoint pose error ‖[rotation [rad]; position [m]]‖ [-]
-RECORD_PERIOD_S = 0.02  # sample period of the recorded time series [s]
-STEADY_WINDOW_S = 0.5  # steady contact forces: the mean over the last this much of a test [s]
-M_TO_MM = 1e3
 MESH_HULL_TOL_M = 1e-3  # a mesh contact may lie this far inside the mesh's convex hull [m]
-ANTIPARALLEL_TOL = 1e-9  # 1 + cos(angle) below which a direction counts as straight up [-]
 AXES = (  # gravity6: label, direction in O
     ("+x", (1, 0, 0)),
     ("-x", (-1, 0, 0)),
@@ -153,208 +149,10 @@ def arm_joints(hand: Hand, fingers: Sequence[str] | None = None) -> tuple[str, .
     return tuple(j for j in hand.joint_names if j in common)
 
 
-# --------------------------------------------------------------------------------------------- frames
-def _rotation_angle_deg(R: Array) -> float:
-    return math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))))
-
-
-def _quat_wxyz(R: Array) -> list[float]:
-    return [float(x) for x in quaternion_wxyz(R)]
-
-
-def _rotation_to_down(d: Array) -> Array:
-    """A rotation R with R d = −ẑ (d a unit vector)."""
-    down = np.array([0.0, 0.0, -1.0])
-    v = np.cross(d, down)
-    c = float(d @ down)
-    if 1.0 + c < ANTIPARALLEL_TOL:  # d points up: a half turn about x
-        return np.diag([1.0, -1.0, -1.0])
-    vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + vx + vx @ vx / (1.0 + c)
-
-
-# --------------------------------------------------------------------------------------------- commands
-class _Case:
-    """Everything a test needs from the plan, in S (the simulation world) and W (the plan's world)."""
-
-    def __init__(self, result: PlanResult, hand: Hand, sp: SimPlant, mu: float) -> None:
-        self.result, self.hand, self.sp, self.mu = result, hand, sp, mu
-        self.fingers = tuple(result.fingers)
-        self.X_WB = np.asarray(result.base_X_W, dtype=float)
-        self.X_SW = sp.X_SW(self.X_WB)
-        self.X_WS = np.linalg.inv(self.X_SW)
-        self.X_WO = np.asarray(result.X_WO, dtype=float)
-        self.X_SO = self.X_SW @ self.X_WO
-        self.com_O = np.asarray(result.com_O, dtype=float)
-        self.q = dict(result.q)
-        self.torques = dict(result.torques)
-        self.forces_W = np.asarray(result.forces_W, dtype=float).reshape(len(self.fingers), 3)
-        self.g = DEFAULT_GRAVITY
-
-    def gravity_S(self, d_W: Array) -> Array:
-        return self.X_SW[:3, :3] @ (self.g * np.asarray(d_W, dtype=float))
-
-    def torques_for(self, d_O: Array) -> tuple[dict[str, float], Array, bool, str]:
-        """Feed-forward, commanded forces f_W (n, 3), feasibility and a note for gravity along d_O (in O)."""
-        from handplan.friction import solve_contact_forces
-        from handplan.statics import Grasp
-        from handplan.torques import contact_points_in_tips, hold_torques
-
-        r = self.result
-        p_O = np.asarray(r.contacts_O, dtype=float) - self.com_O
-        n_O = np.asarray(r.normals_O, dtype=float)
-        grasp = Grasp(p_O, n_O, mass=float(r.object["mass"]), gravity=self.g)
-        sol = solve_contact_forces(grasp, d_O, self.mu)
-        R_WO = self.X_WO[:3, :3]
-        if sol.feasible:
-            f_W = np.asarray(sol.forces) @ R_WO.T
-            note = "feed-forward: the least forces in the friction cones against this gravity, through Jᵀ"
-        else:
-            f_W = self.forces_W
-            note = (
-                f"no forces in the friction cones resist this gravity ({sol.reason}); the plan's forces are "
-                "commanded"
-            )
-        # hold_torques takes gravity along −z of its world: express the pose and forces in a world W'
-        # rotated so that this gravity direction is −z' (joint torques do not depend on the world frame).
-        d_W = R_WO @ np.asarray(d_O, dtype=float)
-        R = _rotation_to_down(d_W / np.linalg.norm(d_W))
-        X_W2B = np.eye(4)
-        X_W2B[:3, :3] = R @ self.X_WB[:3, :3]
-        X_W2B[:3, 3] = R @ self.X_WB[:3, 3]
-        n_W = n_O @ R_WO.T
-        p_TC = contact_points_in_tips(self.hand, self.q, self.X_WB, n_W, fingers=self.fingers)
-        tq = hold_torques(
-            self.hand,
-            self.q,
-            X_W2B,
-            f_W @ R.T,
-            p_TC,
-            fingers=self.fingers,
-            gravity=self.g,
-            effort_limits=r.effort_limits,
-        )
-        return dict(tq.torque), f_W, bool(sol.feasible), note
-
-
-class _Recorder:
-    def __init__(self, case: _Case) -> None:
-        self.case = case
-        sp = case.sp
-        X_PO = np.linalg.inv(sp.palm_pose()) @ sp.object_pose()
-        self.p_PC0 = X_PO[:3, :3] @ case.com_O + X_PO[:3, 3]
-        self.R_PO0 = X_PO[:3, :3]
-        self.rows: dict[str, list[Any]] = {k: [] for k in ("t", "p", "quat", "mm", "deg", "f", "q")}
-
-    def sample(self, t: float) -> None:
-        c, sp = self.case, self.case.sp
-        X_SO = sp.object_pose()
-        X_PO = np.linalg.inv(sp.palm_pose()) @ X_SO
-        p_PC = X_PO[:3, :3] @ c.com_O + X_PO[:3, 3]
-        X_WO = c.X_WS @ X_SO
-        self.rows["t"].append(round(t, 9))
-        self.rows["p"].append(X_WO[:3, 3].tolist())
-        self.rows["quat"].append(_quat_wxyz(X_WO[:3, :3]))
-        self.rows["mm"].append(M_TO_MM * float(np.linalg.norm(p_PC - self.p_PC0)))
-        self.rows["deg"].append(_rotation_angle_deg(self.R_PO0.T @ X_PO[:3, :3]))
-        self.rows["f"].append((sp.finger_forces_S(c.fingers) @ c.X_SW[:3, :3]).tolist())
-        self.rows["q"].append(sp.joint_positions())
-
-
-def _run(case: _Case, duration: float, gravity_S: Array, schedule: Any, steered_s: float = 0.0) -> _Recorder:
-    """Reset, then simulate ``duration`` seconds, recording every RECORD_PERIOD_S.
-
-    ``schedule(t)`` gives the command (q_d, v_d, u_ff) held over the step that starts at t, or None to keep
-    the last one. It is asked at t = 0 and, while t < ``steered_s``, at every step; after that the plant
-    runs from sample to sample (a Simulator call per step costs more than the step).
-    """
-    sp = case.sp
-    sp.reset(case.q, case.X_SO, gravity_S)
-    rec = _Recorder(case)
-    rec.sample(0.0)
-    n_steps = int(round(duration / TIME_STEP_S))
-    per_sample = max(1, int(round(RECORD_PERIOD_S / TIME_STEP_S)))
-    k = 0
-    while k < n_steps:
-        t = k * TIME_STEP_S
-        cmd = schedule(t) if (k == 0 or t < steered_s) else None
-        if cmd is not None:
-            sp.command(*cmd)
-        step = 1 if t < steered_s else per_sample - k % per_sample
-        k = min(n_steps, k + step)
-        sp.advance_to(k * TIME_STEP_S)
-        if k % per_sample == 0 or k == n_steps:
-            rec.sample(k * TIME_STEP_S)
-    return rec
-
-
-def _constant(q_d: Mapping[str, float], u_ff: Mapping[str, float]) -> Any:
-    """A schedule that commands (q_d, v_d = 0, u_ff) at t = 0 and keeps it."""
-    return lambda t: (q_d, {}, u_ff) if t == 0.0 else None
-
-
-def _test_result(
-    name: str,
-    direction: str,
-    rec: _Recorder,
-    tol: tuple[float, float],
-    g_O: Array,
-    duration: float,
-    planned_W: Array,
-    feasible: bool,
-    ff: Mapping[str, float],
-    clipped: Sequence[str],
-    note: str,
-) -> SimulationTest:
-    r = rec.rows
-    t = np.asarray(r["t"])
-    steady = t >= t[-1] - STEADY_WINDOW_S - 1e-9
-    forces = np.asarray(r["f"])  # (k, n, 3)
-    mm, deg = float(r["mm"][-1]), float(r["deg"][-1])
-    passed = bool(np.isfinite(mm) and mm <= tol[0] and deg <= tol[1])
-    joints = list(r["q"][0])
-    return SimulationTest(
-        name=name,
-        direction=direction,
-        passed=passed,
-        drift_mm=mm,
-        drift_deg=deg,
-        max_drift_mm=float(max(r["mm"])),
-        max_drift_deg=float(max(r["deg"])),
-        tol_mm=tol[0],
-        tol_deg=tol[1],
-        gravity_dir_O=[float(x) for x in g_O],
-        duration_s=duration,
-        t_s=r["t"],
-        p_WO=r["p"],
-        quat_WO=r["quat"],
-        drift_mm_t=r["mm"],
-        drift_deg_t=r["deg"],
-        forces_W=r["f"],
-        q_t={j: [row[j] for row in r["q"]] for j in joints},
-        steady_forces_W=forces[steady].mean(axis=0).tolist(),
-        planned_forces_W=np.asarray(planned_W).tolist(),
-        steady_window_s=STEADY_WINDOW_S,
-        forces_feasible=feasible,
-        feedforward={j: float(v) for j, v in ff.items()},
-        clipped=tuple(clipped),
-        note=note,
-    )
-
-
-def _clipped(case: _Case, ff: Mapping[str, float]) -> list[str]:
-    out = []
-    for a in case.sp.actuators:
-        u = ff.get(a.joint, 0.0) + sum(m * ff.get(f, 0.0) for f, m in a.followers)
-        if abs(u) > a.effort_limit:
-            out.append(a.joint)
-    return out
-
-
-def _hold(case: _Case, duration: float) -> SimulationTest:
+def _hold(case: Case, duration: float) -> SimulationTest:
     g_S = case.gravity_S(np.array([0.0, 0.0, -1.0]))
-    rec = _run(case, duration, g_S, _constant(case.q, case.torques))
-    return _test_result(
+    rec = run(case, duration, g_S, constant(case.q, case.torques))
+    return test_result(
         "hold",
         "",
         rec,
@@ -364,20 +162,20 @@ def _hold(case: _Case, duration: float) -> SimulationTest:
         case.forces_W,
         True,
         case.torques,
-        _clipped(case, case.torques),
+        clipped(case, case.torques),
         "feed-forward: the plan's torques g(q) + Σ Jᵀf",
     )
 
 
-def _gravity6(case: _Case, duration: float) -> list[SimulationTest]:
+def _gravity6(case: Case, duration: float) -> list[SimulationTest]:
     out = []
     R_WO = case.X_WO[:3, :3]
     for label, axis in AXES:
         d_O = np.asarray(axis, dtype=float)
         ff, f_W, feasible, note = case.torques_for(d_O)
-        rec = _run(case, duration, case.gravity_S(R_WO @ d_O), _constant(case.q, ff))
+        rec = run(case, duration, case.gravity_S(R_WO @ d_O), constant(case.q, ff))
         out.append(
-            _test_result(
+            test_result(
                 "gravity6",
                 label,
                 rec,
@@ -387,14 +185,14 @@ def _gravity6(case: _Case, duration: float) -> list[SimulationTest]:
                 f_W,
                 feasible,
                 ff,
-                _clipped(case, ff),
+                clipped(case, ff),
                 note,
             )
         )
     return out
 
 
-def _lift_path(case: _Case, arm: Sequence[str]) -> tuple[Array, Array]:
+def _lift_path(case: Case, arm: Sequence[str]) -> tuple[Array, Array]:
     """(K+1,) path parameters and (K+1, len(arm)) arm joint positions tracing the palm's straight lift."""
     sp = case.sp
     plant, ctx = sp.plant, sp.scratch_context
@@ -454,7 +252,7 @@ def _min_jerk(tau: float) -> tuple[float, float]:
     return 10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4
 
 
-def _lift(case: _Case, arm: Sequence[str]) -> SimulationTest:
+def _lift(case: Case, arm: Sequence[str]) -> SimulationTest:
     s_k, q_k = _lift_path(case, arm)
     g_S = case.gravity_S(np.array([0.0, 0.0, -1.0]))
     g0 = case.sp.gravity_torques(case.q, g_S)
@@ -472,8 +270,8 @@ def _lift(case: _Case, arm: Sequence[str]) -> SimulationTest:
         return q_d, v_d, u
 
     duration = LIFT_TIME_S + LIFT_HOLD_S
-    rec = _run(case, duration, g_S, schedule, steered_s=LIFT_TIME_S + TIME_STEP_S)
-    return _test_result(
+    rec = run(case, duration, g_S, schedule, steered_s=LIFT_TIME_S + TIME_STEP_S)
+    return test_result(
         "lift",
         "",
         rec,
@@ -483,7 +281,7 @@ def _lift(case: _Case, arm: Sequence[str]) -> SimulationTest:
         case.forces_W,
         True,
         case.torques,
-        _clipped(case, case.torques),
+        clipped(case, case.torques),
         f"the palm rises {LIFT_HEIGHT_M * 100:g} cm in {LIFT_TIME_S:g} s (minimum jerk, differential-IK joint "
         f"targets) and holds {LIFT_HOLD_S:g} s; feed-forward: the plan's torques plus the change of the hand's "
         "own gravity torque",
@@ -575,7 +373,7 @@ def simulate(
         link_geometry=link_geometry,
         fingers=result.fingers,
     )
-    case = _Case(result, h, sp, mu_)
+    case = Case(result, h, sp, mu_)
     out: list[SimulationTest] = []
     with sp.lock:
         t1 = time.perf_counter()
