@@ -74,7 +74,7 @@ def run(smoke: bool = False, hands: list[str] | None = None, repeats: int | None
     rows = []
     for name in hands or hand_names():
         if name not in EXAMPLE:
-            continue
+            raise AssertionError(f"hand {name!r} has no example job in EXAMPLE (examples/jobs)")
         r = bench(name, duration, reps)
         target = f"≥ {TARGET_RTF:g}× real time on one core" if name == "allegro_right" else "—"
         rows.append(
