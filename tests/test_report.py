@@ -148,3 +148,18 @@ def test_write_outputs_never_leaves_a_result_beside_pages_it_did_not_write(resul
     # result.json comes last: a run that failed part-way shows none, not the earlier run's "ok"
     assert not (out / "result.json").exists()
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]  # no temporary files left
+
+
+def test_simulation_section_lists_every_test_with_its_verdict_and_drift(result):
+    from handplan.simulation import simulate
+
+    sim = simulate(result, ["hold", "gravity6"], mu=0.8, duration_s=0.05)  # the theorem's plan, some friction
+    page = report_html(result, scene=False, simulation=sim)
+    assert '<section id="simulation">' in page and '<section id="simulation">' not in report_html(
+        result, scene=False
+    )
+    section = page.split('<section id="simulation">')[1].split("</section>")[0]
+    for t in sim.tests:
+        row = section.split(f'data-test="{t.label}"')[1].split("</tr>")[0]
+        assert ("pass" if t.passed else "FAIL") in row and f"{t.drift_mm:.3g}" in row
+    assert section.count("data:image/png;base64,") == 1  # the drift plot
