@@ -541,7 +541,12 @@ class _LocalEngine:
         self.pending: dict[cf.Future, list[BatchJob]] = {}
 
     def submit(self, chunk: list[BatchJob]) -> None:
-        self.pending[self.pool.submit(_plan_chunk, _items(chunk))] = chunk
+        try:
+            fut = self.pool.submit(_plan_chunk, _items(chunk))
+        except cf.process.BrokenProcessPool as exc:  # a worker died since the last wait(): let wait() say so
+            fut = cf.Future()
+            fut.set_exception(exc)
+        self.pending[fut] = chunk
 
     def wait(self, timeout: float) -> list[tuple[BatchJob, _Outcome | BaseException]]:
         if not self.pending:

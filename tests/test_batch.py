@@ -522,3 +522,34 @@ def test_batch_out_a_folder_or_under_a_file_exits_2(tmp_path, capsys):
     assert batch_main(path, tmp_path / "afile" / "results.jsonl") == 2
     err = capsys.readouterr().err
     assert str(tmp_path / "afile") in err and "is a file, not a folder" in err
+
+
+def test_a_task_sent_to_a_pool_whose_worker_just_died_comes_back_as_lost_not_raised(tmp_path):
+    # The race the kill test sometimes hits: a worker dies between wait() and the next submit(). The
+    # submit must not raise; the chunk must come back from wait() as lost to a broken pool (then retried).
+    import concurrent.futures as cf
+
+    from handplan.batch import _LocalEngine, read_jobs
+
+    path = write_jsonl(tmp_path / "jobs.jsonl", [cube_job(0)])
+    entries = read_jobs(path)
+    eng = _LocalEngine(1, None)
+    try:
+        for p in psutil.Process().children(recursive=True):
+            if "spawn_main" in " ".join(p.cmdline()):
+                p.kill()
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:  # the pool notices the death
+            try:
+                eng.pool.submit(int, 0).result(timeout=1)
+            except cf.process.BrokenProcessPool:
+                break
+            except cf.TimeoutError:
+                pass
+        eng.submit(entries)
+        back = eng.wait(5.0)
+        assert [e.key for e, _ in back] == [entries[0].key]
+        assert eng.restart_needed(back[0][1])
+        assert [e.key for e in eng.restart()] == []  # nothing else was in flight
+    finally:
+        eng.close(interrupted=True)
