@@ -18,7 +18,7 @@ from handplan.core.statics import (
     optimal_attitude,
     optimal_attitude_batch,
 )
-from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
+from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError, SimulationError
 
 __version__ = "0.1.0"
 
@@ -31,6 +31,8 @@ _LAZY = {
     "Hand": "handplan.robot.hands",
     "plan": "handplan.run.planner",
     "PlanResult": "handplan.results",
+    "simulate": "handplan.physics",
+    "SimulationResult": "handplan.physics",
 }
 
 __all__ = [
@@ -41,6 +43,7 @@ __all__ = [
     "HandplanError",
     "JobError",
     "ObjectError",
+    "SimulationError",
     "contact_force_cost",
     "min_norm_forces",
     "optimal_attitude",

@@ -6,8 +6,11 @@ results, never exceptions. ``to_dict()`` is the documented JSON schema, ``from_d
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import secrets
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +22,7 @@ from handplan.errors import JobError
 __all__ = ["SCHEMA_VERSION", "STATUSES", "IKReport", "PlanResult", "read_result", "write_result"]
 
 SCHEMA_VERSION = 1
+NEW_FILE_MODE = 0o666  # permissions of written files before the umask, as Python's open() uses
 OK = "ok"
 IK_FAILED = "ik_failed"
 TORQUE_EXCEEDED = "torque_exceeded"
@@ -80,8 +84,17 @@ class PlanResult:
         contacts_O: (n, 3) contact points on the surface, in O [m]; normals_O (n, 3) outward unit normals.
         com_O: (3,) centre of mass in O [m].
         gravity_dir_O: (3,) the chosen attitude: the direction gravity points, in O.
-        theorem_gravity_dir_O: (3,) the closed form's direction (equal to gravity_dir_O without friction).
-        mu: friction coefficient, or None for unlimited friction.
+        theorem_gravity_dir_O: (3,) the closed form's direction ĝ* (from the contact centroid through the
+            COM), always reported; gravity_dir_O is ĝ* (or −ĝ*, of equal cost) whenever those forces fit the
+            cones.
+        theorem_pushes: the theorem's own forces −m g ĝ*/n push at every contact (ĝ*·n_i ≥ 0 for the outward
+            normals n_i); False means some finger would have to pull. None when not computed (invalid
+            results, files from before this field).
+        theorem_in_cones: those forces also lie in the friction cones (each n_i within atan μ of ĝ*), so
+            the plan keeps the theorem's attitude and its cost (m g)²/n; None when not computed.
+        mu: the friction coefficient planned with (always finite; None only in invalid results and old files).
+        mu_assumed: True when the job gave no friction and ``mu`` is the default
+            :data:`handplan.run.jobs.DEFAULT_MU` (rubber fingertips on common objects).
         cost: Σ‖f_i‖² at the chosen attitude [N²]; min_cost the theorem's bound (m g)²/n [N²].
         X_WO: (4, 4) pose of O in W; base_X_W (4, 4) pose of the URDF root in W (fixed bases too).
         q: joint name → position [rad or m] of the hand's movable joints.
@@ -107,7 +120,10 @@ class PlanResult:
     com_O: list[float] = field(default_factory=list)
     gravity_dir_O: list[float] = field(default_factory=list)
     theorem_gravity_dir_O: list[float] = field(default_factory=list)
+    theorem_pushes: bool | None = None
+    theorem_in_cones: bool | None = None
     mu: float | None = None
+    mu_assumed: bool = False
     cost: float = math.nan
     min_cost: float = math.nan
     X_WO: list[list[float]] = field(default_factory=list)
@@ -192,12 +208,34 @@ class PlanResult:
 
 
 def write_result(result: PlanResult, path: str | Path) -> Path:
-    """Write result.json atomically (a temporary file renamed into place)."""
+    """Write result.json atomically (see :func:`write_text_atomic`); folders are created."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(result.to_json() + "\n")
-    tmp.replace(path)
+    return write_text_atomic(path, result.to_json() + "\n")
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` so that a reader, or a kill part-way, sees the old file or the new.
+
+    The text goes to a temporary file in the same folder, is flushed to disk and renamed over ``path``;
+    on any error the temporary file is removed and ``path`` is left as it was.
+
+    Raises:
+        OSError: the folder cannot be written, or ``path`` is a folder.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, NEW_FILE_MODE)  # the umask applies, as for open()
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return path
 
 

@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from handplan.errors import GraspError
 from handplan.core.friction import FEASIBLE_TOL, optimal_attitude_friction, solve_contact_forces
 from handplan.core.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
+from handplan.errors import GraspError
 
 MU_CONE_TOL = 1e-9  # relative slack allowed on cone constraints
 
@@ -133,52 +133,73 @@ def test_2d_grasp_matches_clarabel() -> None:
 # ------------------------------------------------------------------------------------------ random grasps
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(
-    seed=st.integers(0, 10_000),
-    n=st.integers(2, 5),
-    mu=st.floats(0.0, 1.5),
-    gx=st.floats(-1, 1),
-    gy=st.floats(-1, 1),
-    gz=st.floats(-1, 1),
-    capped=st.booleans(),
-)
-def test_dual_newton_agrees_with_clarabel_and_cvxpy(seed, n, mu, gx, gy, gz, capped) -> None:
-    """The purpose-built solver, Drake+Clarabel and an independent cvxpy formulation give one answer."""
-    g = np.array([gx, gy, gz])
-    if np.linalg.norm(g) < 1e-3:
-        g = np.array([0.0, 0.0, -1.0])
-    grasp = random_grasp(seed, n)
-    if grasp.rank_deficient:  # put gravity in the balanced plane
-        axis = np.cross(*grasp.contacts)
-        g = g - (g @ axis) / (axis @ axis) * axis
+AGREEMENT_FEASIBLE_DRAWS = 40  # feasible draws compared force by force against both references
+MIN_FEASIBLE_SHARE = 0.1  # of the non-degenerate draws; measured 0.37–0.47 (40 of 86–109 draws)
+
+
+def test_dual_newton_agrees_with_clarabel_and_cvxpy() -> None:
+    """The purpose-built solver, Drake+Clarabel and an independent cvxpy formulation give one answer.
+
+    Every draw checks that the three agree on feasibility. Only a feasible draw compares forces and costs,
+    so hypothesis draws until AGREEMENT_FEASIBLE_DRAWS of them have been compared (``assume`` rejects the
+    infeasible and the degenerate ones), and the tally afterwards requires that it got there, with at least
+    MIN_FEASIBLE_SHARE of the draws feasible: a strategy that drew mostly infeasible grasps would otherwise
+    pass having compared no forces at all.
+    """
+    tally = {"drawn": 0, "feasible": 0}
+
+    @settings(
+        max_examples=AGREEMENT_FEASIBLE_DRAWS,
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    )
+    @given(
+        seed=st.integers(0, 10_000),
+        n=st.integers(2, 5),
+        mu=st.floats(0.0, 1.5),
+        gx=st.floats(-1, 1),
+        gy=st.floats(-1, 1),
+        gz=st.floats(-1, 1),
+        capped=st.booleans(),
+    )
+    def agree(seed, n, mu, gx, gy, gz, capped) -> None:
+        g = np.array([gx, gy, gz])
         if np.linalg.norm(g) < 1e-3:
-            return
-    caps = 2.0 * grasp.weight if capped else None
-    ours = solve_contact_forces(grasp, g, mu, caps)
-    ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
-    cvx = _cvxpy_solve(grasp, g, mu, caps)
-    W = grasp.weight
-    if not ours.feasible == ref.feasible == (cvx is not None):
-        # Only at the edge of feasibility (e.g. μ ≈ 1e-7 on a grasp that needs friction), where holding
-        # would take ~1e5+ weights: interior-point answers there are not solutions (their residual shows
-        # it) and our certificate excludes forces below 1e6 weights.
-        assert not ours.feasible, "dual Newton found forces the references call infeasible"
-        for f in [ref.forces if ref.feasible else None, cvx]:
-            if f is not None:
-                residual = float(np.linalg.norm(equilibrium_residual(grasp, g, f)))
-                assert np.abs(f).max() >= 1e4 * W or residual >= 1e-6 * W
-        return
-    if not ours.feasible:
-        return
-    assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
-    # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
-    assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
-    assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
-    np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
-    np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
-    # friction cost ≥ frictionless (min-norm) cost at the same attitude
-    assert ours.cost >= float((min_norm_forces(grasp, g) ** 2).sum()) * (1 - 1e-9)
+            g = np.array([0.0, 0.0, -1.0])
+        grasp = random_grasp(seed, n)
+        if grasp.rank_deficient:  # put gravity in the balanced plane
+            axis = np.cross(*grasp.contacts)
+            g = g - (g @ axis) / (axis @ axis) * axis
+            assume(np.linalg.norm(g) >= 1e-3)  # gravity normal to that plane: no direction left to test
+        tally["drawn"] += 1
+        caps = 2.0 * grasp.weight if capped else None
+        ours = solve_contact_forces(grasp, g, mu, caps)
+        ref = solve_contact_forces(grasp, g, mu, caps, solver="clarabel")
+        cvx = _cvxpy_solve(grasp, g, mu, caps)
+        W = grasp.weight
+        if not ours.feasible == ref.feasible == (cvx is not None):
+            # Only at the edge of feasibility (e.g. μ ≈ 1e-7 on a grasp that needs friction), where holding
+            # would take ~1e5+ weights: interior-point answers there are not solutions (their residual shows
+            # it) and our certificate excludes forces below 1e6 weights.
+            assert not ours.feasible, "dual Newton found forces the references call infeasible"
+            for f in [ref.forces if ref.feasible else None, cvx]:
+                if f is not None:
+                    residual = float(np.linalg.norm(equilibrium_residual(grasp, g, f)))
+                    assert np.abs(f).max() >= 1e4 * W or residual >= 1e-6 * W
+        assume(ours.feasible)  # the infeasible draw was checked above; it does not count as compared
+        tally["feasible"] += 1
+        assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
+        # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
+        assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
+        assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
+        np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
+        np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
+        # friction cost ≥ frictionless (min-norm) cost at the same attitude
+        assert ours.cost >= float((min_norm_forces(grasp, g) ** 2).sum()) * (1 - 1e-9)
+
+    agree()
+    assert tally["feasible"] >= AGREEMENT_FEASIBLE_DRAWS, f"only {tally['feasible']} feasible draws compared"
+    assert tally["feasible"] >= MIN_FEASIBLE_SHARE * tally["drawn"], f"mostly infeasible draws: {tally}"
 
 
 def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
@@ -524,3 +545,110 @@ def test_bad_input_raises_grasp_error() -> None:
         solve_contact_forces(grasp, [0, 0, 0], 0.5)
     with pytest.raises(GraspError, match="mu must be"):
         optimal_attitude(grasp, mu=-1)
+
+
+# ------------------------------------------------------------------------------------------ frictionless
+
+
+# The README's grasp of a 6 cm cube: thumb on the +x face, index and middle on the −x face, all at z = 0.
+THUMB_VS_TWO = np.array([[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 0.0]])
+X_NORMALS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+
+
+def test_frictionless_forces_are_normal_pushes_only() -> None:
+    """μ = 0 at gravity +x (the theorem's direction): only the thumb, below the object, can hold it.
+
+    Frictionless forces lie along ±x here. The moment about z of index and middle (y = ±0.015) cancels only
+    if they push equally, a ≥ 0 each, and the thumb then pushes W + 2a: the least cost is a = 0, thumb W,
+    cost W². (The theorem's equal shares W/3 each would need index and middle to pull.)
+    """
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    W = grasp.weight
+    for solver in ("auto", "clarabel"):  # the purpose-built solver, and the reference
+        sol = solve_contact_forces(grasp, [1.0, 0.0, 0.0], 0.0, solver=solver)
+        assert sol.feasible, sol.reason
+        assert_physical(grasp, [1.0, 0.0, 0.0], sol)
+        np.testing.assert_allclose(sol.normal_forces, [W, 0.0, 0.0], atol=1e-7 * W)
+        assert sol.cost == pytest.approx(W**2, rel=1e-7)
+
+
+def test_frictionless_attitude_rests_the_object_on_the_two_fingers() -> None:
+    """μ = 0: only gravity along ±x can be balanced; −x (resting on index and middle, W/2 each) costs W²/2,
+    +x (on the thumb alone) W², so the optimum is −x with normal forces (0, W/2, W/2)."""
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    W = grasp.weight
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert res.friction.feasible
+    np.testing.assert_allclose(res.gravity_dir, [-1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(res.friction.normal_forces, [0.0, W / 2, W / 2], atol=1e-7 * W)
+    np.testing.assert_allclose(np.linalg.norm(res.friction.tangential_forces, axis=1), 0.0, atol=1e-12)
+    assert res.cost == pytest.approx(W**2 / 2, rel=1e-9)
+    assert res.pushes is True
+    assert optimal_attitude(grasp).pushes is False  # the theorem's forces pull at index and middle
+
+
+def test_frictionless_box_squeezed_off_its_axis_cannot_be_held() -> None:
+    """Thumb at z = +2 cm, index and middle at z = −1 cm on the opposite face, μ = 0.
+
+    The forces lie along ±x, so only gravity along ±x could be balanced; their moment about y is
+    Σ a_i s_i z_i with s = −1 for the thumb and +1 for the others: −0.02 a_t − 0.01 (a_i + a_m) = 0 forces
+    every push a ≥ 0 to zero. No attitude can be held. The contact centroid is on the x axis, so the
+    theorem's equal shares lie exactly along the normals (index and middle pulling).
+    """
+    p = np.array([[0.03, 0.0, 0.02], [-0.03, 0.01, -0.01], [-0.03, -0.01, -0.01]])
+    grasp = Grasp(p, X_NORMALS, mass=0.2)
+    np.testing.assert_array_equal(optimal_attitude(grasp).gravity_dir, [1.0, 0.0, 0.0])
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert not res.friction.feasible
+    assert math.isinf(res.cost) and res.pushes is None
+    assert "frictionless" in res.friction.reason and "no attitude is feasible" in res.friction.reason
+    for g in ([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]):
+        assert not solve_contact_forces(grasp, g, 0.0).feasible
+        assert not solve_contact_forces(grasp, g, 0.0, solver="clarabel").feasible
+    # a little friction holds it: the cones let the fingers carry a moment
+    assert optimal_attitude_friction(grasp, 0.5).friction.feasible
+
+
+def test_frictionless_contacts_whose_normals_span_hold_the_object() -> None:
+    """Four pushes along −x, ∓y and +z on a box's faces, each line through the COM (μ = 0).
+
+    No push has a moment about the COM, so any pushes a_i ≥ 0 are in equilibrium when their sum is −W ĝ:
+    possible for every ĝ with g_x ≥ 0 and g_z ≤ 0, at cost W²(g_x² + g_y² + g_z²) = W² (each axis needs
+    |g_k| W from the pushes along it). At ĝ = −z the bottom finger carries W alone.
+    """
+    p = np.array([[0.03, 0.0, 0.0], [0.0, 0.03, 0.0], [0.0, -0.03, 0.0], [0.0, 0.0, -0.03]])
+    normals = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    grasp = Grasp(p, normals, mass=0.3)
+    W = grasp.weight
+    sol = solve_contact_forces(grasp, [0.0, 0.0, -1.0], 0.0)
+    assert sol.feasible
+    assert_physical(grasp, [0.0, 0.0, -1.0], sol)
+    np.testing.assert_allclose(sol.normal_forces, [0.0, 0.0, 0.0, W], atol=1e-7 * W)
+    res = optimal_attitude_friction(grasp, 0.0)
+    assert res.friction.feasible and res.pushes is True
+    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert res.gravity_dir[0] >= -1e-9 and res.gravity_dir[2] <= 1e-9
+    assert res.cost == pytest.approx(W**2, rel=1e-9)
+
+
+def test_caps_are_named_in_the_reason() -> None:
+    grasp = Grasp(THUMB_VS_TWO, X_NORMALS, mass=0.2)
+    res = optimal_attitude_friction(grasp, 0.5, max_normal_force=0.01)
+    assert not res.friction.feasible
+    assert "max_normal_force 0.01 N" in res.friction.reason
+
+
+@pytest.mark.parametrize("seed", [37, 39])
+def test_a_feasible_answer_balances_the_weight_even_when_clarabel_says_solved(seed):
+    # Near-frictionless (μ = 1e-5) grasps where the Newton solve gives up and Clarabel reports success with
+    # forces ~1800 weights that miss equilibrium by ~4e-4 m g: such an answer must not be called feasible.
+    grasp = random_grasp(seed, 4)
+    sol = solve_contact_forces(grasp, [0.0, 0.0, -1.0], 1e-5)
+    if sol.feasible:
+        f = np.asarray(sol.forces)
+        net = f.sum(axis=0) + grasp.weight * np.array([0.0, 0.0, -1.0])
+        moment = np.cross(grasp.contacts, f).sum(axis=0)
+        assert np.linalg.norm(net) <= 1e-6 * grasp.weight
+        assert np.linalg.norm(moment) <= 1e-6 * grasp.weight * np.abs(grasp.contacts).max()
+    else:
+        assert sol.reason

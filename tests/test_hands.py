@@ -222,7 +222,9 @@ def test_effort_limits_override_placeholders():
 
 # -------------------------------------------------------------------------------------- composed URDFs
 def test_composed_urdfs_have_no_absolute_paths_and_are_up_to_date():
-    for urdf in robots_dir().glob("*.urdf"):
+    urdfs = sorted(robots_dir().glob("*.urdf"))
+    assert {u.name for u in urdfs} >= {"trifinger.urdf", "panda.urdf", "ur5_allegro.urdf"}, urdfs
+    for urdf in urdfs:
         text = urdf.read_text()
         root = ET.fromstring(text)
         for elem in root.iter():
@@ -232,7 +234,7 @@ def test_composed_urdfs_have_no_absolute_paths_and_are_up_to_date():
                     assert not Path(value).is_absolute() and "file://" not in value, (urdf.name, value)
                     assert value.startswith("package://example-robot-data/") or "://" not in value
         assert str(erd_share_dir()) not in text and "site-packages" not in text
-    subprocess.run([sys.executable, str(REPO / "robots" / "compose.py"), "--check"], check=True)
+    subprocess.run([sys.executable, str(REPO / "tools" / "compose.py"), "--check"], check=True)
 
 
 def test_trifinger_layout_matches_the_platform():
@@ -389,6 +391,11 @@ def test_malformed_yaml(tmp_path):
         ("effort_limits", {"thumb_*": 0.3}, "thumb_*"),
         ("pad_normals", {"f": [0, 0, 2]}, "unit"),
         ("pad_normals", {"g": [0, 0, 1]}, "'g'"),
+        ("pd_gains", {"elbow": [1.0, 0.1]}, "elbow"),
+        ("pd_gains", {"default": [1.0]}, "[kp, kd]"),
+        ("pd_gains", {"default": [-1.0, 0.1]}, "-1.0"),
+        ("pd_gains", {"default": [0.0, 0.0]}, "not both 0"),
+        ("pd_gains", {"thumb_*": [1.0, 0.1]}, "thumb_*"),
         ("colour", "red", "colour"),
         ("urdf", None, "urdf"),
     ],
@@ -397,6 +404,21 @@ def test_bad_spec_values_name_the_offender(tmp_path, key, value, needle):
     with pytest.raises(HandError) as e:
         load_hand(spec_with(tmp_path, **{key: value}))
     assert needle in str(e.value)
+
+
+def test_pd_gains_follow_the_effort_limits_precedence(tmp_path):
+    gains = {
+        "default": [1.0, 0.1],
+        "finger_*_to_middle_joint": [2.0, 0.2],
+        "finger_base_to_upper_joint": [3.0, 0.3],
+    }
+    hand = load_hand(spec_with(tmp_path, pd_gains=gains))
+    assert hand.pd_gains("finger_base_to_upper_joint") == (3.0, 0.3)  # exact name first
+    assert hand.pd_gains("finger_upper_to_middle_joint") == (2.0, 0.2)  # then a glob
+    assert hand.pd_gains("finger_middle_to_lower_joint") == (1.0, 0.1)  # then default
+    assert load_hand(spec_with(tmp_path)).pd_gains("finger_base_to_upper_joint") is None
+    with pytest.raises(HandError, match="knuckle"):
+        hand.pd_gains("knuckle")
 
 
 def test_unknown_joint_message_lists_valid_joints(tmp_path):

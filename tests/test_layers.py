@@ -17,7 +17,13 @@ PACKAGE = Path(__file__).resolve().parent.parent / "handplan"
 
 # A layer may import the layers after it in this list (and the shared modules at the package top).
 LAYERS = ("run", "review", "physics", "robot", "core")
-SHARED = ("handplan.errors", "handplan.results", "handplan.strict_yaml", "handplan._lazy", "handplan._pydrake")
+SHARED = (
+    "handplan.errors",
+    "handplan.results",
+    "handplan.strict_yaml",
+    "handplan._lazy",
+    "handplan._pydrake",
+)
 
 
 def _modules() -> dict[str, Path]:

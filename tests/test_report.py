@@ -11,8 +11,8 @@ import pytest
 from viewer_results import allegro_box_result
 
 from handplan.core import statics
-from handplan.review.report import attitude_cost_map, contact_table, report_html, write_report
 from handplan.results import PlanResult
+from handplan.review.report import attitude_cost_map, contact_table, report_html, write_outputs, write_report
 
 SECTIONS = ("summary", "forces", "torques", "attitude-map", "scene")
 GRID_STEP = math.radians(2.0)  # the map's default spacing in both angles
@@ -136,3 +136,30 @@ def test_write_report_writes_one_file(result, tmp_path):
     out = write_report(result, tmp_path / "sub" / "report.html")
     assert out.is_file() and list(out.parent.iterdir()) == [out]
     assert '<section id="scene">' in out.read_text()
+
+
+def test_write_outputs_never_leaves_a_result_beside_pages_it_did_not_write(result, tmp_path):
+    out = tmp_path / "out"
+    assert {p.name for p in write_outputs(result, out)} == {"result.json", "scene.html", "report.html"}
+    (out / "report.html").unlink()
+    (out / "report.html").mkdir()  # this time the report cannot be written
+    with pytest.raises(OSError):
+        write_outputs(result, out)
+    # result.json comes last: a run that failed part-way shows none, not the earlier run's "ok"
+    assert not (out / "result.json").exists()
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]  # no temporary files left
+
+
+def test_simulation_section_lists_every_test_with_its_verdict_and_drift(result):
+    from handplan.physics import simulate
+
+    sim = simulate(result, ["hold", "gravity6"], mu=0.8, duration_s=0.05)  # the theorem's plan, some friction
+    page = report_html(result, scene=False, simulation=sim)
+    assert '<section id="simulation">' in page and '<section id="simulation">' not in report_html(
+        result, scene=False
+    )
+    section = page.split('<section id="simulation">')[1].split("</section>")[0]
+    for t in sim.tests:
+        row = section.split(f'data-test="{t.label}"')[1].split("</tr>")[0]
+        assert ("pass" if t.passed else "FAIL") in row and f"{t.drift_mm:.3g}" in row
+    assert section.count("data:image/png;base64,") == 1  # the drift plot

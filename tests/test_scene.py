@@ -2,18 +2,29 @@
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import re
+import select
+import signal
+import subprocess
+import sys
+import time
 import urllib.request
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 from viewer_results import allegro_box_result, panda_pinch_result
 
+from handplan.core.statics import DEFAULT_GRAVITY
 from handplan.results import write_result
 from handplan.review.scene import (
+    MIN_ARROW_LENGTH,
     NODES,
+    SERVER_STOP_TIMEOUT,
     nice_force_scale,
     scene_commands,
     scene_page,
@@ -21,7 +32,6 @@ from handplan.review.scene import (
     usage_color,
     view,
 )
-from handplan.core.statics import DEFAULT_GRAVITY
 
 PREFIX = "/meshcat/"
 
@@ -48,6 +58,14 @@ def _material(set_object_cmd) -> dict:
 @pytest.fixture(scope="module")
 def result():
     return allegro_box_result()
+
+
+def _loaded(result, scale: float) -> list[str]:
+    """The fingers whose force is drawn: an arrow shorter than MIN_ARROW_LENGTH (a zero force) is not."""
+    f_W = np.asarray(result.forces_W)
+    return [
+        f for f, v in zip(result.fingers, f_W, strict=True) if np.linalg.norm(v) * scale >= MIN_ARROW_LENGTH
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +116,11 @@ def test_one_arrow_per_contact_of_length_f_times_scale_along_f(result, scene):
     arrows = sorted(
         p.rsplit("/", 1)[1] for p in nodes if re.fullmatch(re.escape(PREFIX + NODES["forces"]) + r"/[^/]+", p)
     )
-    assert arrows == sorted(result.fingers)
+    loaded = _loaded(result, info.force_scale)
+    assert arrows == sorted(loaded) and len(loaded) >= 2  # (the default plan rests the cube on two fingers)
     for k, finger in enumerate(result.fingers):
+        if finger not in loaded:
+            continue
         base = f"{PREFIX}{NODES['forces']}/{finger}"
         shaft = _geometry(nodes[base + "/shaft"]["set_object"])
         head = _geometry(nodes[base + "/head"]["set_object"])
@@ -131,14 +152,18 @@ def test_weight_arrow_and_the_theorem_line(result, scene):
     for point in (com_W, c_W):
         d = point - mid
         assert np.linalg.norm(d - (d @ u) * u) < 1e-9
-    # at the theorem's attitude gravity (−z in W) runs along that line
-    if result.mu is None:
+    # at the theorem's attitude (or its antipode) gravity (−z in W) runs along that line
+    if abs(np.asarray(result.gravity_dir_O) @ np.asarray(result.theorem_gravity_dir_O)) > 1 - 1e-12:
         assert abs(u @ [0, 0, -1]) == pytest.approx(1.0, abs=1e-3)
 
 
 def test_friction_cones_only_with_mu(result, scene):
-    _, _, nodes = scene
-    assert not any(p.startswith(PREFIX + NODES["cones"]) for p in nodes)
+    # every plan has a finite μ (here the assumed 0.5); a result file without one has no cones to draw
+    _, info, nodes = scene
+    assert info.cones and result.mu == 0.5
+    no_mu, no_mu_info = scene_page(dataclasses.replace(result, mu=None))
+    assert not no_mu_info.cones
+    assert not any(p.startswith(PREFIX + NODES["cones"]) for p in _by_path(scene_commands(no_mu)))
     mu = 0.7
     page, info = scene_page(allegro_box_result(mu))
     nodes_mu = _by_path(scene_commands(page))
@@ -269,6 +294,57 @@ def test_view_writes_the_scene_of_a_result_file(result, tmp_path):
     out = view(path, html=tmp_path / "scene.html")
     nodes = _by_path(scene_commands(out.read_text()))
     assert PREFIX + NODES["object"] in nodes
-    assert sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4) == len(
-        result.fingers
+    _, info = scene_page(result)
+    drawn = sum(1 for p in nodes if p.startswith(PREFIX + NODES["forces"] + "/") and p.count("/") == 4)
+    assert drawn == len(_loaded(result, info.force_scale))
+
+
+VIEW_START_S = 120.0  # longest wait for `handplan view` to print its URL [s]
+VIEW_STOP_S = SERVER_STOP_TIMEOUT + 10.0  # longest wait for the viewer and its server to exit [s]
+
+
+def _start_view(result_path: Path) -> tuple[subprocess.Popen, str]:
+    """`handplan view RESULT` in a subprocess, with the URL it prints (stdout is a pipe, as under `tee`)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "handplan.run.cli", "view", str(result_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
+    deadline = time.monotonic() + VIEW_START_S
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            pytest.fail(f"handplan view exited early ({proc.returncode}): {proc.stderr.read()}")
+        ready, _, _ = select.select([proc.stdout], [], [], 0.2)
+        if ready:
+            match = re.search(r"open (http://127\.0\.0\.1:\d+/\S*)", proc.stdout.readline())
+            if match:
+                return proc, match.group(1)
+    proc.kill()
+    pytest.fail(f"handplan view printed no URL within {VIEW_START_S} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name)
+def test_view_stopped_by_a_signal_leaves_no_server(result, tmp_path, sig):
+    path = write_result(result, tmp_path / "result.json")
+    proc, url = _start_view(path)
+    servers: list[psutil.Process] = []
+    try:
+        servers = psutil.Process(proc.pid).children(recursive=True)
+        assert servers, "the live view runs its meshcat server in a child process"
+        with urllib.request.urlopen(url, timeout=10) as r:  # noqa: S310 (loopback)
+            assert b"MeshCat.Viewer" in r.read()
+        proc.send_signal(sig)
+        proc.wait(VIEW_STOP_S)
+        _, alive = psutil.wait_procs(servers, timeout=VIEW_STOP_S)
+        assert alive == [], f"meshcat server still running after {sig.name} to the viewer"
+        with pytest.raises(OSError):  # nothing answers on the port any more
+            urllib.request.urlopen(url, timeout=5)  # noqa: S310 (loopback)
+        if sig != signal.SIGKILL:
+            assert proc.returncode == 0 and "Traceback" not in proc.stderr.read()  # a normal end
+    finally:
+        for p in [psutil.Process(proc.pid), *servers] if proc.poll() is None else servers:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                p.kill()
+        proc.wait()

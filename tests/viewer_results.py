@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import functools
 
-from handplan.run.planner import plan
 from handplan.results import PlanResult
+from handplan.run.planner import plan
 
 BOX = {"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}
 CONTACTS = {"thumb": [0.03, 0.0, 0.0], "index": [-0.03, 0.015, 0.0], "middle": [-0.03, -0.015, 0.0]}

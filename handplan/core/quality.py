@@ -30,9 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan.core._arrays import readonly as _readonly
 from handplan._pydrake import pydrake as _drake
-from handplan.errors import GraspError
+from handplan.core._arrays import readonly as _readonly
 from handplan.core.friction import (
     CLARABEL_MAX_ITER,
     CLARABEL_TOL,
@@ -43,6 +42,7 @@ from handplan.core.friction import (
     solve_contact_forces,
 )
 from handplan.core.statics import Grasp, _unit_gravity_dir
+from handplan.errors import GraspError
 
 __all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_quality", "weight_margin"]
 

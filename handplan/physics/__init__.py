@@ -1,12 +1,16 @@
-"""The physics layer: Drake simulations of a plan (hold, six gravity directions, lift).
+"""Physics: a plan's hand and object in a Drake simulation, and the protocol that judges whether it holds.
 
-Imports robot and core; never review or run.
+- :mod:`~handplan.physics.plant`: the Drake plant (hand with PD actuators, free object, contact geometry
+  where the plan puts it), built once per hand and object and reset per test.
+- :mod:`~handplan.physics.geometry`: contact geometry (tip spheres, pad grids), the palm, the URDF as read.
+- :mod:`~handplan.physics.runner`: one run of a test: frames, command schedule, the record.
+- :mod:`~handplan.physics.protocol`: :func:`simulate` and the tests ``hold``, ``gravity6``, ``lift``.
+- :mod:`~handplan.physics.result`: :class:`SimulationResult`, the schema of simulation.json.
+
+Drake is imported on first use. The protocol is in docs/simulation.md.
 """
 
-from __future__ import annotations
+from handplan.physics.protocol import TESTS, simulate
+from handplan.physics.result import SimulationResult, SimulationTest, read_simulation, write_simulation
 
-from handplan._lazy import lazy_getattr
-
-_NAMES: dict[str, str] = {}
-__all__ = sorted(_NAMES)
-__getattr__ = lazy_getattr(__name__, _NAMES)
+__all__ = ["TESTS", "SimulationResult", "SimulationTest", "read_simulation", "simulate", "write_simulation"]

@@ -10,6 +10,9 @@ Sections (each a ``<section id=...>``):
 * ``attitude-map``: V over every attitude, an equirectangular heat map over the paper's angles
   (θ azimuth, φ polar from O's −z) of the minimum-norm cost, with the theorem's optimum and the chosen
   attitude marked (NaN, where no contact forces balance gravity, is left blank); in 2D a curve V(θ);
+* ``simulation`` (when a :class:`~handplan.physics.SimulationResult` is given, e.g. by
+  ``handplan simulate``): per test the verdict, the drifts against their limits, the steady contact forces
+  beside the commanded ones, and a plot of the drift over time;
 * ``scene``: the 3D scene (scene.py's static page) in an ``<iframe srcdoc>``.
 
 Plots are drawn with matplotlib's Agg canvas (no pyplot state, no display) and embedded as base64 PNG:
@@ -30,8 +33,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from handplan.results import PlanResult
 from handplan.core.statics import DEFAULT_GRAVITY, contact_force_cost_batch, paper_angles
+from handplan.results import PlanResult
 
 __all__ = ["CostMap", "attitude_cost_map", "contact_table", "report_html", "write_report"]
 
@@ -43,6 +46,8 @@ MAP_FIGSIZE = (8.0, 4.2)  # [in]
 BAR_HEIGHT_PER_JOINT = 0.28  # [in]
 NORMAL_FORCE_TOL = 1e-9  # [N] a normal force below this needs infinite friction
 SCENE_IFRAME_HEIGHT = 560  # [px]
+DRIFT_FIGSIZE = (8.0, 3.2)  # [in]
+DRIFT_PLOT_LIMITS = 3.0  # the drift axes end at this many times the largest pass limit [-]
 
 
 # -------------------------------------------------------------------------------------------- data
@@ -260,6 +265,58 @@ def _torque_plot(result: PlanResult) -> str:
     return _png(fig)
 
 
+def _drift_plot(sim: Any) -> str:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=DRIFT_FIGSIZE)
+    ax_mm, ax_deg = fig.subplots(1, 2)
+    for t in sim.tests:
+        line = ax_mm.plot(t.t_s, t.drift_mm_t, label=t.label, linewidth=1.2)[0]
+        ax_deg.plot(t.t_s, t.drift_deg_t, color=line.get_color(), linewidth=1.2)
+    for ax, tol_key, series_key in ((ax_mm, "tol_mm", "drift_mm_t"), (ax_deg, "tol_deg", "drift_deg_t")):
+        tols = [getattr(t, tol_key) for t in sim.tests]
+        for tol in sorted(set(tols)):
+            ax.axhline(tol, color="black", linestyle="--", linewidth=0.8)
+        top = max(max(tols), *(max(getattr(t, series_key)) for t in sim.tests))
+        ax.set_ylim(0.0, min(1.15 * top, DRIFT_PLOT_LIMITS * max(tols)))  # a dropped object leaves the axes
+        ax.set_xlabel("t [s]")
+    ax_mm.set_ylabel("COM drift relative to the palm [mm]")
+    ax_deg.set_ylabel("rotation relative to the palm [°]")
+    ax_mm.legend(fontsize=7, loc="upper left")
+    fig.suptitle("drift over time (dashed: pass limits; curves above the axes left the hand)", fontsize=9)
+    return _png(fig)
+
+
+def _simulation(sim: Any) -> str:
+    head = (
+        "<tr><th>test</th><th>verdict</th><th>drift [mm]</th><th>rotation [°]</th><th>limits</th>"
+        "<th>steady forces f_W [N] (commanded)</th></tr>"
+    )
+    body = ""
+    for t in sim.tests:
+        cls = "ok" if t.passed else "fail"
+        forces = "<br>".join(
+            f"{html.escape(f)}: {_vec(s, 3)} ({_vec(c, 3)})"
+            for f, s, c in zip(sim.fingers, t.steady_forces_W, t.planned_forces_W, strict=False)
+        )
+        body += (
+            f'<tr data-test="{html.escape(t.label)}"><td>{html.escape(t.label)}</td>'
+            f'<td class="{cls}">{"pass" if t.passed else "FAIL"}</td><td>{_fmt(t.drift_mm, 3)}</td>'
+            f"<td>{_fmt(t.drift_deg, 3)}</td><td>{_fmt(t.tol_mm)} mm, {_fmt(t.tol_deg)}°</td><td>{forces}</td></tr>"
+        )
+    verdict = "passed" if sim.passed else "failed"
+    note = (
+        f"Drake, {sim.contact} contact, μ = {_fmt(sim.mu)}, step {_fmt(sim.time_step_s * 1000)} ms; the hand "
+        f"PD-held at the planned q with the plan's torques as feed-forward; drift relative to {sim.palm}. "
+        f"{_fmt(sim.sim_time_s)} s simulated in {_fmt(sim.wall_time_s, 3)} s. See docs/simulation.md."
+    )
+    return (
+        f'<section id="simulation"><h2>Simulation: <span class="{"ok" if sim.passed else "fail"}">{verdict}'
+        f'</span></h2><table class="grid">{head}{body}</table>'
+        f"{_img(_drift_plot(sim), 'drift over time', 'drift-plot')}<p class=note>{html.escape(note)}</p></section>"
+    )
+
+
 # ------------------------------------------------------------------------------------------- page
 def _fmt(x: Any, digits: int = 4) -> str:
     if x is None:
@@ -282,6 +339,14 @@ def _rows(pairs: Sequence[tuple[str, str]]) -> str:
     return "".join(f"<tr><th>{html.escape(k)}</th><td>{v}</td></tr>" for k, v in pairs)
 
 
+def _mu_text(result: PlanResult) -> str:
+    if result.mu is None:
+        return "—"
+    if result.mu == 0.0:
+        return "0 (frictionless: normal forces only)"
+    return _fmt(result.mu) + (" (assumed: the job gives no friction)" if result.mu_assumed else "")
+
+
 def _summary(result: PlanResult) -> str:
     status_cls = "ok" if result.ok else "fail"
     pairs: list[tuple[str, str]] = [
@@ -290,7 +355,7 @@ def _summary(result: PlanResult) -> str:
         ("hand", f"{html.escape(result.hand)} <small>{html.escape(result.hand_urdf)}</small>"),
         ("fingers", html.escape(", ".join(result.fingers)) or "—"),
         ("object", html.escape(", ".join(f"{k}: {v}" for k, v in result.object.items())) or "—"),
-        ("μ (friction)", "unlimited (theorem)" if result.mu is None else _fmt(result.mu)),
+        ("μ (friction)", _mu_text(result)),
     ]
     if len(result.gravity_dir_O):
         g = result.gravity_dir_O
@@ -305,6 +370,14 @@ def _summary(result: PlanResult) -> str:
             gc = np.asarray(result.gravity_dir_O, dtype=float)
             c = float(np.clip(gc @ gt / (np.linalg.norm(gc) * np.linalg.norm(gt)), -1.0, 1.0))
             off = f"; chosen is {math.degrees(math.acos(c)):.2f}° from it"
+        if result.theorem_pushes is not None:
+            off += (
+                "; its forces push and fit the cones"
+                if result.theorem_in_cones
+                else "; its forces push but leave the cones"
+                if result.theorem_pushes
+                else "; its forces would pull at some finger"
+            )
         pairs.append(("theorem: centroid → COM", f"{_vec(gt)} &nbsp; ({ang}){off}"))
     ratio = result.cost / result.min_cost if result.min_cost and math.isfinite(result.min_cost) else math.nan
     pairs.append(
@@ -418,11 +491,13 @@ iframe { width: 100%; border: 1px solid #ccc; }
 """
 
 
-def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any] | None = None) -> str:
+def report_html(
+    result: PlanResult, *, scene: bool = True, page: tuple[str, Any] | None = None, simulation: Any = None
+) -> str:
     """Return the report page as HTML text (self-contained: inline CSS, base64 plots, the scene in srcdoc).
 
     ``page`` is a ready ``scene_page(result)`` (html, info) to embed, so a caller that also writes
-    scene.html draws the scene once.
+    scene.html draws the scene once. ``simulation``: a SimulationResult of this plan, shown in its section.
     """
     scene_part = ""
     force_scale = None
@@ -449,7 +524,7 @@ def report_html(result: PlanResult, *, scene: bool = True, page: tuple[str, Any]
         f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
         f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>"
         f"{_summary(result)}{_forces(result, force_scale)}{_torques(result)}{_attitude_map(result)}"
-        f"{scene_part}</body></html>\n"
+        f"{'' if simulation is None else _simulation(simulation)}{scene_part}</body></html>\n"
     )
 
 
@@ -464,22 +539,51 @@ def write_report(result: PlanResult, path: str | Path, **options: Any) -> Path:
     return path
 
 
+RESULT_FILE = "result.json"
+PAGE_FILES = ("scene.html", "report.html")
+OUTPUT_FILES = (RESULT_FILE, *PAGE_FILES)  # what a plan writes into its output folder
+
+
+def remove_outputs(out_dir: str | Path, names: Sequence[str] = OUTPUT_FILES) -> list[Path]:
+    """Remove what an earlier plan wrote into ``out_dir`` (regular files among ``names``); return them.
+
+    Raises:
+        OSError: a file cannot be removed.
+    """
+    removed = []
+    for name in names:
+        path = Path(out_dir) / name
+        if path.is_file() or path.is_symlink():
+            path.unlink()
+            removed.append(path)
+    return removed
+
+
 def write_outputs(result: PlanResult, out_dir: str | Path, *, html_pages: bool = True) -> list[Path]:
     """Write out_dir/result.json and, for a result with a configuration, scene.html and report.html.
 
-    Returns the paths written. The scene is drawn once and embedded in the report.
+    Returns the paths written, result.json first. The scene is drawn once and embedded in the report.
+    Whatever fails part-way, the folder never shows a result.json beside pages of another plan: an older
+    result.json is removed first, the pages are written (each atomically), then result.json, atomically,
+    last; pages an older run left are removed when this result has none (no configuration, or
+    ``html_pages=False``).
+
+    Raises:
+        OSError: the folder cannot be written (a path that is a file, a page path that is a folder, ...).
     """
-    from handplan.results import write_result
+    from handplan.results import write_result, write_text_atomic
 
     out_dir = Path(out_dir)
-    written = [write_result(result, out_dir / "result.json")]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    remove_outputs(out_dir, (RESULT_FILE,))
+    pages: list[Path] = []
     if html_pages and result.X_WO and result.q:
         from handplan.review.scene import scene_page
 
         page = scene_page(result)
-        scene_path = out_dir / "scene.html"
-        scene_path.write_text(page[0], encoding="utf-8")
-        report_path = out_dir / "report.html"
-        report_path.write_text(report_html(result, page=page), encoding="utf-8")
-        written += [scene_path, report_path]
-    return written
+        scene_path, report_path = (out_dir / name for name in PAGE_FILES)
+        pages.append(write_text_atomic(scene_path, page[0]))
+        pages.append(write_text_atomic(report_path, report_html(result, page=page)))
+    else:
+        remove_outputs(out_dir, PAGE_FILES)
+    return [write_result(result, out_dir / RESULT_FILE), *pages]

@@ -50,10 +50,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handplan.core._arrays import readonly as _readonly
-from handplan.robot._mesh_copies import converted_copy
 from handplan._pydrake import pydrake as _drake
+from handplan.core._arrays import readonly as _readonly
 from handplan.errors import GraspError, HandError
+from handplan.robot._mesh_copies import converted_copy
 
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand

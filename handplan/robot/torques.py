@@ -28,8 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan.core._arrays import readonly as _readonly
-from handplan.errors import GraspError, HandError
 from handplan.core.statics import DEFAULT_GRAVITY
+from handplan.errors import GraspError, HandError
 
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand

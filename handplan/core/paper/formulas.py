@@ -1,7 +1,7 @@
 """The paper's printed equations, typed as printed, beside their corrected forms.
 
 Each function evaluates one equation at given angles; :mod:`~handplan.core.paper.errata` compares both with
-the paper's own model computed by handplan.statics. Angles are the paper's (θ, φ) [rad]
+the paper's own model computed by handplan.core.statics. Angles are the paper's (θ, φ) [rad]
 (handplan.core.statics.paper_angles); ``weight`` is M g [N]. docs/theory.md §6 derives the corrections.
 """
 
