@@ -21,7 +21,8 @@ from scipy.optimize import minimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from handplan.core.statics import Grasp, grasp_matrix, optimal_attitude, optimal_attitude_batch  # noqa: E402
+from handplan.core.attitude import optimal_attitude  # noqa: E402
+from handplan.core.statics import Grasp, grasp_matrix, optimal_attitude_batch  # noqa: E402
 
 AGREE_RAD = 1e-9
 STARTS = 4  # multi-start: V has two antipodal minima and the user does not know where they are
@@ -84,7 +85,7 @@ def run(smoke: bool = False) -> list[dict]:
 
     # One API call per grasp.
     t0 = time.perf_counter()
-    ours = [optimal_attitude(Grasp(p, mass=mass)).gravity_dir for p in grasps]
+    ours = [optimal_attitude(Grasp(p, mass=mass)).gravity_dir_O for p in grasps]
     ours_s = (time.perf_counter() - t0) / n_grasps
     t0 = time.perf_counter()
     base = [scipy_attitude(p, mass, rng) for p in grasps]
@@ -99,7 +100,7 @@ def run(smoke: bool = False) -> list[dict]:
     t0 = time.perf_counter()
     batch = optimal_attitude_batch(reps, mass=mass)
     batch_s = (time.perf_counter() - t0) / len(reps)
-    if max(_angle(a, b) for a, b in zip(batch.gravity_dir[::1000], base, strict=True)) > AGREE_RAD:
+    if max(_angle(a, b) for a, b in zip(batch.gravity_dir_O[::1000], base, strict=True)) > AGREE_RAD:
         raise AssertionError("batched closed form and scipy disagree")
 
     # Throughput on 1,000,000 random grasps (the smoke run uses 100,000).
@@ -114,8 +115,8 @@ def run(smoke: bool = False) -> list[dict]:
     # the same answers as the single-grasp path on a sample
     for i in range(0, len(big), len(big) // 50):
         if out.prehensile[i]:
-            single = optimal_attitude(Grasp(big[i])).gravity_dir
-            if _angle(single, out.gravity_dir[i]) > AGREE_RAD:
+            single = optimal_attitude(Grasp(big[i])).gravity_dir_O
+            if _angle(single, out.gravity_dir_O[i]) > AGREE_RAD:
                 raise AssertionError(f"batched and single disagree on grasp {i}")
 
     return [

@@ -12,7 +12,7 @@ grasp = Grasp(
     mass=0.2,
 )
 best = optimal_attitude(grasp)
-print("gravity direction in O:", best.gravity_dir.round(4), " V* =", round(best.cost, 5), "N² = (mg)²/n")
+print("gravity direction in O:", best.gravity_dir_O.round(4), " V* =", round(best.cost, 5), "N² = (mg)²/n")
 
 rng = np.random.default_rng(0)
 dirs = rng.normal(size=(10_000, 3))
@@ -26,6 +26,6 @@ normal = -np.einsum("ij,ij->i", best.forces, grasp.normals)  # f_n = −f·n [N]
 print(f"the theorem's forces push: {best.pushes} (normal forces {normal.round(4)} N)")
 with_cones = optimal_attitude(grasp, mu=0.5)  # push-only fingers in friction cones of μ = 0.5
 print(
-    f"with μ = 0.5: gravity along {with_cones.gravity_dir.round(4)}, V = {with_cones.cost:.5f} N² "
+    f"with μ = 0.5: gravity along {with_cones.gravity_dir_O.round(4)}, V = {with_cones.cost:.5f} N² "
     f"= {with_cones.cost / best.cost:.3f} V*"
 )

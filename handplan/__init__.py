@@ -10,13 +10,14 @@ Pinocchio or meshcat is imported on first use, so ``import handplan`` stays fast
 from __future__ import annotations
 
 from handplan._lazy import lazy_getattr
+from handplan.core.attitude import optimal_attitude
 from handplan.core.statics import (
     AttitudeResult,
     Grasp,
     contact_force_cost,
     min_norm_forces,
-    optimal_attitude,
     optimal_attitude_batch,
+    theorem_attitude,
 )
 from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError, SimulationError
 
@@ -47,6 +48,7 @@ __all__ = [
     "contact_force_cost",
     "min_norm_forces",
     "optimal_attitude",
+    "theorem_attitude",
     "optimal_attitude_batch",
 ]  # the lazy names are public too, but kept out of `import *` (it would import them all)
 

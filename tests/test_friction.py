@@ -9,8 +9,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from handplan.core.attitude import optimal_attitude
 from handplan.core.friction import FEASIBLE_TOL, optimal_attitude_friction, solve_contact_forces
-from handplan.core.statics import Grasp, equilibrium_residual, min_norm_forces, optimal_attitude
+from handplan.core.statics import Grasp, equilibrium_residual, min_norm_forces
 from handplan.errors import GraspError
 
 MU_CONE_TOL = 1e-9  # relative slack allowed on cone constraints
@@ -291,8 +292,8 @@ def _rim_grasp() -> Grasp:
 def test_theorem_attitude_is_kept_when_its_forces_fit_the_cones(mu: float) -> None:
     grasp = _rim_grasp()
     frictionless = optimal_attitude(grasp)
-    np.testing.assert_allclose(frictionless.gravity_dir, [0, 0, -1], atol=1e-12)
-    res = optimal_attitude(grasp, mu=mu)  # statics dispatches to friction
+    np.testing.assert_allclose(frictionless.gravity_dir_O, [0, 0, -1], atol=1e-12)
+    res = optimal_attitude(grasp, mu=mu)  # core.attitude dispatches to friction
     assert res.friction.feasible
     assert res.angle_from_theorem_rad <= 1e-12
     assert res.cost == pytest.approx(frictionless.cost, rel=1e-9)
@@ -323,7 +324,7 @@ def test_resting_on_fingertips_is_the_theorems_antipode() -> None:
     p = np.array([[0.03, 0.0, 0.05], [-0.015, 0.026, 0.05], [-0.015, -0.026, 0.05]])
     grasp = Grasp(p, [[0, 0, 1]] * 3, mass=0.4)
     res = optimal_attitude_friction(grasp, 0.3)
-    np.testing.assert_allclose(res.gravity_dir, -np.array(res.theorem_gravity_dir), atol=1e-12)
+    np.testing.assert_allclose(res.gravity_dir_O, -np.array(res.theorem_gravity_dir_O), atol=1e-12)
     assert res.cost == pytest.approx(grasp.min_cost, rel=1e-9)
 
 
@@ -334,13 +335,13 @@ def test_friction_optimum_beats_sampled_attitudes(mu: float) -> None:
     res = optimal_attitude_friction(grasp, mu)
     assert res.friction.feasible and res.mu == mu
     assert res.cost >= grasp.min_cost
-    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
     rng = np.random.default_rng(2)
     for g in rng.normal(size=(300, 3)):
         s = solve_contact_forces(grasp, g, mu)
         assert res.cost <= s.cost * (1 + 1e-7)
     # the attitude's rotation puts gravity straight down
-    np.testing.assert_allclose(res.R_WO @ res.gravity_dir, [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(res.R_WO @ res.gravity_dir_O, [0, 0, -1], atol=1e-12)
     assert res.to_dict()["friction"]["feasible"] is True
 
 
@@ -352,8 +353,8 @@ def test_attitude_search_beats_a_dense_grid_of_attitudes(seed: int) -> None:
     grasp = random_grasp(seed, n)
     res = optimal_attitude_friction(grasp, mu, check_theorem=False)
     assert res.friction.feasible
-    assert_physical(grasp, res.gravity_dir, res.friction)
-    ref = solve_contact_forces(grasp, res.gravity_dir, mu, solver="clarabel")
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
+    ref = solve_contact_forces(grasp, res.gravity_dir_O, mu, solver="clarabel")
     assert res.cost == pytest.approx(ref.cost, rel=1e-6)
     best = min(solve_contact_forces(grasp, g, mu).cost for g in _fibonacci(1500))
     assert np.isfinite(best)
@@ -374,14 +375,14 @@ def test_thumb_against_two_fingers_rests_the_object_on_the_two(seed: int) -> Non
     p = np.array([[0.03, dy[0], dz[0]], [-0.03, 0.015 + dy[1], dz[1]], [-0.03, -0.015 + dy[2], dz[2]]])
     grasp = Grasp(p, [[1, 0, 0], [-1, 0, 0], [-1, 0, 0]], mass=0.2)
     res = optimal_attitude_friction(grasp, 0.8)
-    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
     W = grasp.weight
     assert res.cost == pytest.approx(W**2 / 2, rel=1e-9)
     assert res.friction.normal_forces[0] <= 1e-7 * W
     mid = p[1:].mean(axis=0)
-    assert np.arccos(min(1.0, float(res.gravity_dir @ mid) / np.linalg.norm(mid))) <= 1e-6
+    assert np.arccos(min(1.0, float(res.gravity_dir_O @ mid) / np.linalg.norm(mid))) <= 1e-6
     np.testing.assert_allclose(
-        res.friction.forces[1:], np.tile(-W / 2 * res.gravity_dir, (2, 1)), atol=1e-6 * W
+        res.friction.forces[1:], np.tile(-W / 2 * res.gravity_dir_O, (2, 1)), atol=1e-6 * W
     )
 
 
@@ -401,10 +402,10 @@ def test_capped_search_agrees_with_the_uncapped_ascent_when_caps_are_loose(seed:
     fn = free.friction.normal_forces
     cap = np.full(n, 1e4 * grasp.weight)
     cap[int(np.argmax(fn))] = 0.97 * float(fn.max())
-    assert not solve_contact_forces(grasp, free.gravity_dir, mu, max_normal_force=cap).cost <= free.cost
+    assert not solve_contact_forces(grasp, free.gravity_dir_O, mu, max_normal_force=cap).cost <= free.cost
     tight = optimal_attitude_friction(grasp, mu, max_normal_force=cap)
     assert tight.friction.feasible
-    assert_physical(grasp, tight.gravity_dir, tight.friction, caps=cap)
+    assert_physical(grasp, tight.gravity_dir_O, tight.friction, caps=cap)
     assert tight.cost > free.cost * (1 + 1e-9)  # the binding cap costs something
     rng = np.random.default_rng(seed)
     for g in rng.normal(size=(200, 3)):
@@ -425,7 +426,7 @@ def test_capped_search_next_to_infeasible_attitudes_ends_at_the_best() -> None:
     cap[int(np.argmax(fn))] = 0.97 * float(fn.max())
     res = optimal_attitude_friction(grasp, mu, max_normal_force=cap)
     assert res.friction.feasible
-    assert_physical(grasp, res.gravity_dir, res.friction, caps=cap)
+    assert_physical(grasp, res.gravity_dir_O, res.friction, caps=cap)
     assert res.cost > free.cost
     best = min(solve_contact_forces(grasp, g, mu, max_normal_force=cap).cost for g in _fibonacci(1500))
     assert res.cost <= best * (1 + 1e-7)
@@ -440,7 +441,7 @@ def test_a_sliver_of_feasible_attitudes_is_found(seed: int, n: int) -> None:
     assert not any(solve_contact_forces(grasp, g, mu).feasible for g in _fibonacci(200))
     res = optimal_attitude_friction(grasp, mu)
     assert res.friction.feasible
-    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
     costs = [solve_contact_forces(grasp, g, mu).cost for g in _fibonacci(5000)]
     assert np.isfinite(costs).sum() >= 1  # the sliver is real
     assert res.cost <= min(costs) * (1 + 1e-9)
@@ -456,12 +457,12 @@ def test_optimum_on_the_edge_of_the_feasible_attitudes() -> None:
     mu = 0.1
     res = optimal_attitude_friction(grasp, mu)
     assert res.friction.feasible
-    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
     th = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
     costs = np.array([solve_contact_forces(grasp, [np.cos(t), np.sin(t)], mu).cost for t in th])
     assert 500 <= np.isfinite(costs).sum() <= 700  # the arc: ~57° of 360°
     assert res.cost <= costs.min() * (1 + 1e-9)
-    a = math.atan2(res.gravity_dir[1], res.gravity_dir[0])
+    a = math.atan2(res.gravity_dir_O[1], res.gravity_dir_O[0])
     side = [solve_contact_forces(grasp, [math.cos(a + s), math.sin(a + s)], mu) for s in (-1e-3, 1e-3)]
     assert sum(s.feasible for s in side) == 1  # at the edge: one side cannot be held
     assert all(s.cost > res.cost for s in side if s.feasible)
@@ -484,11 +485,11 @@ def test_gripper_pads_above_the_com_hang_the_object(mu: float) -> None:
     grasp = Grasp([[0.0, -0.02, 0.02], [0.0, 0.02, 0.02]], [[0, -1, 0], [0, 1, 0]], mass=0.3)
     W = grasp.weight
     res = optimal_attitude_friction(grasp, mu)
-    assert_physical(grasp, res.gravity_dir, res.friction)
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
     assert res.cost == pytest.approx(W**2 / 2 * (1 + 1 / mu**2), rel=1e-9)
     for th in np.linspace(0, 2 * np.pi, 720, endpoint=False):
         assert res.cost <= solve_contact_forces(grasp, [0.0, np.sin(th), np.cos(th)], mu).cost * (1 + 1e-9)
-    np.testing.assert_allclose(res.gravity_dir, [0, 0, -1], atol=1e-9)
+    np.testing.assert_allclose(res.gravity_dir_O, [0, 0, -1], atol=1e-9)
     np.testing.assert_allclose(res.friction.normal_forces, W / (2 * mu), rtol=1e-9)
 
 
@@ -496,7 +497,7 @@ def test_two_contact_search_stays_on_the_feasible_circle() -> None:
     grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.4)
     res = optimal_attitude_friction(grasp, 0.7)
     assert res.friction.feasible
-    assert abs(res.gravity_dir[1]) <= 1e-9  # in the plane y = 0 through the COM and both contacts
+    assert abs(res.gravity_dir_O[1]) <= 1e-9  # in the plane y = 0 through the COM and both contacts
     for th in np.linspace(0, 2 * np.pi, 90, endpoint=False):
         s = solve_contact_forces(grasp, [np.cos(th), 0.0, np.sin(th)], 0.7)
         assert res.cost <= s.cost * (1 + 1e-7)
@@ -579,7 +580,7 @@ def test_frictionless_attitude_rests_the_object_on_the_two_fingers() -> None:
     W = grasp.weight
     res = optimal_attitude_friction(grasp, 0.0)
     assert res.friction.feasible
-    np.testing.assert_allclose(res.gravity_dir, [-1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(res.gravity_dir_O, [-1.0, 0.0, 0.0], atol=1e-9)
     np.testing.assert_allclose(res.friction.normal_forces, [0.0, W / 2, W / 2], atol=1e-7 * W)
     np.testing.assert_allclose(np.linalg.norm(res.friction.tangential_forces, axis=1), 0.0, atol=1e-12)
     assert res.cost == pytest.approx(W**2 / 2, rel=1e-9)
@@ -597,7 +598,7 @@ def test_frictionless_box_squeezed_off_its_axis_cannot_be_held() -> None:
     """
     p = np.array([[0.03, 0.0, 0.02], [-0.03, 0.01, -0.01], [-0.03, -0.01, -0.01]])
     grasp = Grasp(p, X_NORMALS, mass=0.2)
-    np.testing.assert_array_equal(optimal_attitude(grasp).gravity_dir, [1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(optimal_attitude(grasp).gravity_dir_O, [1.0, 0.0, 0.0])
     res = optimal_attitude_friction(grasp, 0.0)
     assert not res.friction.feasible
     assert math.isinf(res.cost) and res.pushes is None
@@ -626,8 +627,8 @@ def test_frictionless_contacts_whose_normals_span_hold_the_object() -> None:
     np.testing.assert_allclose(sol.normal_forces, [0.0, 0.0, 0.0, W], atol=1e-7 * W)
     res = optimal_attitude_friction(grasp, 0.0)
     assert res.friction.feasible and res.pushes is True
-    assert_physical(grasp, res.gravity_dir, res.friction)
-    assert res.gravity_dir[0] >= -1e-9 and res.gravity_dir[2] <= 1e-9
+    assert_physical(grasp, res.gravity_dir_O, res.friction)
+    assert res.gravity_dir_O[0] >= -1e-9 and res.gravity_dir_O[2] <= 1e-9
     assert res.cost == pytest.approx(W**2, rel=1e-9)
 
 

@@ -140,13 +140,13 @@ def test_each_case_closed_form_agrees_with_an_independent_numerical_minimum(resu
     W2 = (r.case.mass * DEFAULT_GRAVITY) ** 2
     assert math.isclose(V_num, W2 / len(p), rel_tol=1e-9)  # the theorem's (m g)²/n
     assert math.isclose(r.cost, V_num, rel_tol=1e-9)
-    assert line_angle(r.gravity_dir, g_num) < 1e-4
+    assert line_angle(r.gravity_dir_O, g_num) < 1e-4
     # the closed form: gravity from the contact centroid through the COM, with the contacts above
     c = p.mean(axis=0)
-    assert np.allclose(r.gravity_dir, -c / np.linalg.norm(c), atol=1e-12)
+    assert np.allclose(r.gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
     # the module's own numerical minimum agrees too
     assert r.agrees
-    assert line_angle(r.numerical.gravity_dir, g_num) < 1e-4
+    assert line_angle(r.numerical.gravity_dir_O, g_num) < 1e-4
 
 
 def test_the_papers_claimed_optima(results):
@@ -168,7 +168,7 @@ def test_every_case_is_refined_by_scipy_to_the_closed_form(results):
     for r in results.values():
         assert r.agrees, r.case.key
         assert "scipy Nelder–Mead" in r.numerical.method
-        assert line_angle(r.numerical.gravity_dir, r.gravity_dir) < 1e-5
+        assert line_angle(r.numerical.gravity_dir_O, r.gravity_dir_O) < 1e-5
 
 
 def _quadratic_form(A: np.ndarray):
@@ -184,8 +184,8 @@ def test_numerical_minimum_finds_the_least_eigenvector_of_a_quadratic_form(dim):
     res = numerical_minimum(_quadratic_form(A), dim)
     w, v = np.linalg.eigh(A)
     assert math.isclose(res.cost, w[0], rel_tol=1e-9)
-    assert line_angle(res.gravity_dir, v[:, 0]) < 1e-5
-    assert math.isclose(np.linalg.norm(res.gravity_dir), 1.0, rel_tol=1e-12)
+    assert line_angle(res.gravity_dir_O, v[:, 0]) < 1e-5
+    assert math.isclose(np.linalg.norm(res.gravity_dir_O), 1.0, rel_tol=1e-12)
 
 
 def test_numerical_minimum_on_a_great_circle_stays_on_it():
@@ -200,9 +200,9 @@ def test_numerical_minimum_on_a_great_circle_stays_on_it():
     E = np.column_stack([e1, e2])  # (3, 2) orthonormal basis of the plane ⟂ k
     w, v = np.linalg.eigh(E.T @ A @ E)
     res = numerical_minimum(_quadratic_form(A), 3, plane_normal=k)
-    assert abs(float(res.gravity_dir @ k)) < 1e-12
+    assert abs(float(res.gravity_dir_O @ k)) < 1e-12
     assert math.isclose(res.cost, w[0], rel_tol=1e-9)
-    assert line_angle(res.gravity_dir, E @ v[:, 0]) < 1e-5
+    assert line_angle(res.gravity_dir_O, E @ v[:, 0]) < 1e-5
 
 
 # --------------------------------------------------------------------------------------------- errata

@@ -17,6 +17,7 @@ from hypothesis.extra import numpy as hnp
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
+from handplan.core.attitude import optimal_attitude
 from handplan.core.statics import (
     DEFAULT_GRAVITY,
     Grasp,
@@ -28,7 +29,6 @@ from handplan.core.statics import (
     gravity_dir_from_angles,
     min_norm_forces,
     min_norm_forces_batch,
-    optimal_attitude,
     optimal_attitude_batch,
     paper_angles,
     rotation_gravity_down,
@@ -210,13 +210,13 @@ def test_optimum_cost_is_weight_squared_over_n_with_equal_vertical_shares(p, m):
     c = p.mean(axis=0)
     assert math.isclose(res.cost, W**2 / n, rel_tol=1e-9)
     assert math.isclose(res.min_cost, W**2 / n, rel_tol=1e-12)
-    assert np.allclose(res.gravity_dir, -c / np.linalg.norm(c), atol=1e-12)
+    assert np.allclose(res.gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
     # every contact carries the same force, straight up in W, of magnitude m g / n
     up = np.zeros(d)
     up[-1] = W / n
     f_W = res.forces @ np.asarray(res.R_WO).T
     assert np.allclose(f_W, up, atol=1e-9 * W)
-    assert np.abs(net_wrench(p, res.forces, W, res.gravity_dir)).max() <= 1e-9 * W
+    assert np.abs(net_wrench(p, res.forces, W, res.gravity_dir_O)).max() <= 1e-9 * W
 
 
 @FEW
@@ -243,7 +243,7 @@ def test_closed_form_equals_scipy_minimum_from_several_starts(p, m):
             best = r
     g_num = best.x / np.linalg.norm(best.x)
     assert math.isclose(best.fun, res.cost, rel_tol=1e-9)
-    assert line_angle(g_num, res.gravity_dir) < 1e-4  # ±ĝ: V(ĝ) = V(−ĝ)
+    assert line_angle(g_num, res.gravity_dir_O) < 1e-4  # ±ĝ: V(ĝ) = V(−ĝ)
 
 
 @PROPERTY
@@ -298,13 +298,13 @@ def test_moving_the_com_moves_the_optimum_onto_the_new_centroid_line(p, t3):
     res = optimal_attitude(Grasp(q))
     expected = -(p.mean(axis=0) - t)
     expected /= np.linalg.norm(expected)
-    assert np.allclose(res.gravity_dir, expected, atol=1e-9)
+    assert np.allclose(res.gravity_dir_O, expected, atol=1e-9)
     # independently: the least eigenvector of the quadratic form, eigenvalue 1/n
     w, v = np.linalg.eigh(force_block(q))
     assert math.isclose(w[0], 1.0 / len(p), rel_tol=1e-8)
     assert line_angle(v[:, 0], expected) < 1e-6
     # the old optimum is no better than the new one, and strictly worse unless the lines coincide
-    old = optimal_attitude(Grasp(p)).gravity_dir
+    old = optimal_attitude(Grasp(p)).gravity_dir_O
     V_old = contact_force_cost(Grasp(q), old)
     assert V_old >= res.cost * (1 - 1e-12)
     if line_angle(old, expected) > 1e-3:
@@ -363,11 +363,11 @@ def test_two_contact_optimum_is_half_the_weight_squared_at_the_midpoint(p, m):
     res = optimal_attitude(grasp)
     W = m * DEFAULT_GRAVITY
     c = p.mean(axis=0)
-    assert np.allclose(res.gravity_dir, -c / np.linalg.norm(c), atol=1e-12)
+    assert np.allclose(res.gravity_dir_O, -c / np.linalg.norm(c), atol=1e-12)
     assert math.isclose(res.cost, W**2 / 2, rel_tol=1e-9)
-    assert np.allclose(res.forces, -W * res.gravity_dir / 2, atol=1e-9 * W)
+    assert np.allclose(res.forces, -W * res.gravity_dir_O / 2, atol=1e-9 * W)
     k, e1, e2 = feasible_circle(p)
-    assert abs(res.gravity_dir @ k) < 1e-9  # the optimum lies on the feasible circle
+    assert abs(res.gravity_dir_O @ k) < 1e-9  # the optimum lies on the feasible circle
     t = np.linspace(0, 2 * math.pi, 2000, endpoint=False)
     circle = np.outer(np.cos(t), e1) + np.outer(np.sin(t), e2)
     V = [float((pinv_forces(p, W, g) ** 2).sum()) for g in circle[::10]]
@@ -396,7 +396,7 @@ def test_batched_forms_equal_single_forms_row_by_row(d, n, seed):
     for b in range(B):
         grasp = Grasp(P[b], mass=M[b])
         single = optimal_attitude(grasp)
-        assert np.allclose(batch.gravity_dir[b], single.gravity_dir, atol=1e-12)
+        assert np.allclose(batch.gravity_dir_O[b], single.gravity_dir_O, atol=1e-12)
         assert math.isclose(batch.cost[b], single.cost, rel_tol=1e-9)
         assert batch.degenerate[b] == single.degenerate
         assert np.allclose(F[b], min_norm_forces(grasp, G[b]), atol=1e-9 * M[b] * DEFAULT_GRAVITY)
@@ -414,8 +414,8 @@ def test_batched_forms_flag_invalid_rows_without_raising():
     G[4] = 0.0  # a zero direction
     batch = optimal_attitude_batch(P, 0.5)
     assert batch.prehensile.tolist() == [True, False, False, False, True]
-    assert np.isnan(batch.gravity_dir[1:4]).all() and np.isnan(batch.cost[1:4]).all()
-    assert np.isfinite(batch.gravity_dir[[0, 4]]).all()
+    assert np.isnan(batch.gravity_dir_O[1:4]).all() and np.isnan(batch.cost[1:4]).all()
+    assert np.isfinite(batch.gravity_dir_O[[0, 4]]).all()
     F = min_norm_forces_batch(P, G, 0.5)
     assert np.isfinite(F[0]).all() and np.isnan(F[1:]).all()
     assert np.allclose(F[0], min_norm_forces(Grasp(good, mass=0.5), G[0]))
@@ -537,7 +537,7 @@ def test_fingertips_under_a_rim_hold_the_theorems_attitude_by_pushing():
     """
     grasp = rim_grasp()
     res = optimal_attitude(grasp)
-    np.testing.assert_allclose(res.gravity_dir, [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(res.gravity_dir_O, [0, 0, -1], atol=1e-12)
     assert res.pushes is True
     assert (np.einsum("ij,ij->i", res.forces, grasp.normals) < 0).all()
     assert forces_in_cones(grasp, res.forces, 0.76) is True

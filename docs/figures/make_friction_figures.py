@@ -40,7 +40,7 @@ def angle_vs_mu() -> None:
             angles.append(np.nan)
             ratios.append(np.nan)
             continue
-        c = abs(float(res.gravity_dir @ res.theorem_gravity_dir))
+        c = abs(float(res.gravity_dir_O @ res.theorem_gravity_dir_O))
         angles.append(math.degrees(math.acos(min(1.0, c))))  # from the nearer of ±ĝ*
         ratios.append(res.cost / res.min_cost)
     fig, ax = plt.subplots(figsize=(6, 3.6))
@@ -73,7 +73,7 @@ def cost_over_circle() -> None:
         cost = [solve_contact_forces(grasp, g, mu).cost for g in dirs]
         line = ax.plot(np.degrees(th), cost, label=f"μ = {mu}")
         res = optimal_attitude_friction(grasp, mu)
-        t_opt = math.degrees(math.atan2(-res.gravity_dir[0], -res.gravity_dir[1]))
+        t_opt = math.degrees(math.atan2(-res.gravity_dir_O[0], -res.gravity_dir_O[1]))
         ax.plot([t_opt], [res.cost], "o", color=line[0].get_color())
     ax.axhline(grasp.min_cost, color="gray", ls=":", label="(m g)²/n")
     ax.set_ylim(0, 6 * grasp.min_cost)

@@ -18,7 +18,7 @@ _NAMES = {
             "Grasp",
             "contact_force_cost",
             "min_norm_forces",
-            "optimal_attitude",
+            "theorem_attitude",
             "optimal_attitude_batch",
             "rotation_gravity_down",
         ),
@@ -28,6 +28,7 @@ _NAMES = {
         ("FrictionSolution", "solve_contact_forces", "optimal_attitude_friction"), "handplan.core.friction"
     ),
     **dict.fromkeys(("epsilon_quality", "weight_margin"), "handplan.core.quality"),
+    "optimal_attitude": "handplan.core.attitude",
 }
 __all__ = sorted(_NAMES)
 __getattr__ = lazy_getattr(__name__, _NAMES)

@@ -470,7 +470,7 @@ class FrictionSolution:
     cost: float
     reason: str | None
     solver: str
-    gravity_dir: Array
+    gravity_dir_O: Array
     mu: float
     max_normal_force: Array | None
     iterations: int
@@ -492,7 +492,7 @@ class FrictionSolution:
             "cost_N2": self.cost if self.feasible else None,
             "reason": self.reason,
             "solver": self.solver,
-            "gravity_dir_O": self.gravity_dir.tolist(),
+            "gravity_dir_O": self.gravity_dir_O.tolist(),
             "mu": self.mu,
             "max_normal_force_N": None if self.max_normal_force is None else self.max_normal_force.tolist(),
             "iterations": self.iterations,
@@ -985,14 +985,14 @@ def optimal_attitude_friction(
 
     def result(g: Array, sol: FrictionSolution) -> AttitudeResult:
         return AttitudeResult(
-            gravity_dir=_readonly(g),
+            gravity_dir_O=_readonly(g),
             cost=sol.cost,
             forces=sol.forces,
             degenerate=grasp.degenerate,
             R_WO=rotation_gravity_down(g),
             angles=paper_angles(g),
             min_cost=grasp.min_cost,
-            theorem_gravity_dir=_readonly(g_star),
+            theorem_gravity_dir_O=_readonly(g_star),
             mu=mu_,
             friction=sol,
             pushes=forces_push(grasp, sol.forces) if sol.feasible else None,

@@ -193,7 +193,7 @@ class WeightMargin:
     feasible: bool
     limiting_contacts: tuple[int, ...]
     forces: Array
-    gravity_dir: Array
+    gravity_dir_O: Array
     mu: float
     max_normal_force: Array
     reason: str | None = None
@@ -206,7 +206,7 @@ class WeightMargin:
             "feasible": self.feasible,
             "limiting_contacts": list(self.limiting_contacts),
             "forces_O_N": self.forces.tolist() if self.feasible else None,
-            "gravity_dir_O": self.gravity_dir.tolist(),
+            "gravity_dir_O": self.gravity_dir_O.tolist(),
             "mu": self.mu,
             "max_normal_force_N": self.max_normal_force.tolist(),
             "reason": self.reason,

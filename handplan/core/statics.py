@@ -31,6 +31,9 @@ from numpy.typing import ArrayLike, NDArray
 from handplan.core._arrays import readonly as _readonly
 from handplan.errors import GraspError
 
+if TYPE_CHECKING:  # the friction solution's type only: statics never imports friction at run time
+    from handplan.core.friction import FrictionSolution
+
 __all__ = [
     "DEFAULT_GRAVITY",
     "AttitudeResult",
@@ -46,7 +49,7 @@ __all__ = [
     "min_norm_forces",
     "min_norm_forces_batch",
     "normal_forces",
-    "optimal_attitude",
+    "theorem_attitude",
     "optimal_attitude_batch",
     "paper_angles",
     "rotation_gravity_down",
@@ -459,40 +462,40 @@ class AttitudeResult:
             exist (an infeasible friction search).
     """
 
-    gravity_dir: Array
+    gravity_dir_O: Array
     cost: float
     forces: Array
     degenerate: bool
     R_WO: Array
     angles: dict[str, float]
     min_cost: float
-    theorem_gravity_dir: Array
+    theorem_gravity_dir_O: Array
     mu: float | None = None
-    friction: Any = None
+    friction: FrictionSolution | None = None
     pushes: bool | None = None
 
     @property
     def angle_from_theorem_rad(self) -> float:
         """Angle [rad] between this optimum and the theorem's direction."""
-        c = float(np.clip(self.gravity_dir @ self.theorem_gravity_dir, -1.0, 1.0))
+        c = float(np.clip(self.gravity_dir_O @ self.theorem_gravity_dir_O, -1.0, 1.0))
         return math.acos(c)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of the result."""
         out: dict[str, Any] = {
-            "gravity_dir_O": self.gravity_dir.tolist(),
+            "gravity_dir_O": self.gravity_dir_O.tolist(),
             "cost_N2": self.cost,
             "min_cost_N2": self.min_cost,
             "forces_O": self.forces.tolist(),
             "degenerate": self.degenerate,
             "R_WO": self.R_WO.tolist(),
             "angles_rad": dict(self.angles),
-            "theorem_gravity_dir_O": self.theorem_gravity_dir.tolist(),
+            "theorem_gravity_dir_O": self.theorem_gravity_dir_O.tolist(),
             "angle_from_theorem_rad": self.angle_from_theorem_rad,
             "mu": self.mu,
             "pushes": self.pushes,
         }
-        if self.friction is not None and hasattr(self.friction, "to_dict"):
+        if self.friction is not None:
             out["friction"] = self.friction.to_dict()
         return out
 
@@ -512,42 +515,30 @@ def theorem_gravity_dir(grasp: Grasp) -> Array:
     return _frozen(c * (-1.0 / math.sqrt(float(c @ c))))
 
 
-def optimal_attitude(grasp: Grasp, mu: float | None = None, **friction_options: Any) -> AttitudeResult:
-    """The attitude that minimizes the contact forces.
+def theorem_attitude(grasp: Grasp) -> AttitudeResult:
+    """The theorem's attitude: the closed form for forces of any direction (pulling included, friction unbounded).
 
-    Args:
-        grasp: contacts (and, for friction, normals), mass and gravity.
-        mu: Coulomb friction coefficient. None (default) gives the theorem alone, the closed form for
-            forces of any direction (pulling included, friction unbounded): gravity from the contact
-            centroid through the COM, V* = (m g)²/n; the result's ``pushes`` says whether those forces
-            push (needs the grasp's normals). A number searches the attitudes for the least cost with
-            friction cones and push-only fingers (handplan.core.friction, which this call imports only then);
-            0 means frictionless contacts (normal forces only).
-        **friction_options: passed to :func:`handplan.core.friction.optimal_attitude_friction`.
+    Gravity points from the contact centroid through the COM, and V* = (m g)²/n. The result's ``pushes``
+    says whether those forces push (it needs the grasp's normals). With friction cones and push-only fingers
+    use :func:`handplan.core.attitude.optimal_attitude` with ``mu``, which starts from this answer.
 
     Returns:
         An :class:`AttitudeResult`.
     """
-    if mu is not None:
-        from handplan.core.friction import optimal_attitude_friction
-
-        return optimal_attitude_friction(grasp, mu, **friction_options)
-    if friction_options:
-        raise GraspError(f"options {sorted(friction_options)} apply only with friction (mu=...)")
     g = theorem_gravity_dir(grasp)
     # At the theorem's direction every contact carries an equal share: f_i = −m g ĝ / n (docs/theory.md).
     f = np.empty((grasp.n, grasp.dim))
     f[:] = g * (-grasp.weight / grasp.n)
     f = _frozen(f)
     return AttitudeResult(
-        gravity_dir=g,
+        gravity_dir_O=g,
         cost=float((f**2).sum()),
         forces=f,
         degenerate=grasp.degenerate,
         R_WO=rotation_gravity_down(g),
         angles=paper_angles(g),
         min_cost=grasp.min_cost,
-        theorem_gravity_dir=g,
+        theorem_gravity_dir_O=g,
         pushes=forces_push(grasp, f),
     )
 
@@ -605,7 +596,7 @@ class BatchAttitude:
         prehensile: (B,) the contacts form a valid grasp (finite, distinct, not collinear in 3D).
     """
 
-    gravity_dir: Array
+    gravity_dir_O: Array
     cost: Array
     degenerate: NDArray[np.bool_]
     prehensile: NDArray[np.bool_]

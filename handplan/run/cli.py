@@ -67,7 +67,8 @@ def _parse_points(text: str, what: str) -> np.ndarray:
 
 
 def _cmd_attitude(args: argparse.Namespace) -> int:
-    from handplan.core.statics import Grasp, optimal_attitude
+    from handplan.core.attitude import optimal_attitude
+    from handplan.core.statics import Grasp, theorem_attitude
 
     p = _parse_points(args.contacts, "--contacts")
     normals = None if args.normals is None else _parse_points(args.normals, "--normals")
@@ -77,11 +78,11 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     if args.mu is not None and normals is None:
         raise JobError("--mu needs --normals (outward unit normals at the contacts, 'x,y,z; ...')")
     result = optimal_attitude(grasp, mu=args.mu)
-    theorem = result if args.mu is None else optimal_attitude(grasp)
+    theorem = result if args.mu is None else theorem_attitude(grasp)
     if args.json:
         print(json.dumps(result.to_dict() | {"theorem_pushes": theorem.pushes}, indent=2))
         return EXIT_OK
-    g = result.gravity_dir
+    g = result.gravity_dir_O
     print(f"contacts: {grasp.n} in {grasp.dim}D, mass {grasp.mass:g} kg")
     if result.degenerate:
         print("the contact centroid is at the centre of mass: every attitude is equally good")
@@ -93,7 +94,9 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     print("the theorem's forces push: " + _pushes_text(grasp, theorem))
     if result.mu is not None:
         fr = result.friction
-        print(f"friction μ = {result.mu:g}: " + ("feasible" if fr.feasible else f"infeasible: {fr.reason}"))
+        feasible = fr is not None and fr.feasible
+        why = fr.reason if fr is not None else "no friction solution"
+        print(f"friction μ = {result.mu:g}: " + ("feasible" if feasible else f"infeasible: {why}"))
         print(f"moved from the theorem's attitude by {np.degrees(result.angle_from_theorem_rad):.3f} deg")
     print("forces on the object [N]:")
     for i, f in enumerate(result.forces):

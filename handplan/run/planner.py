@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from handplan.core.statics import Grasp, forces_in_cones, optimal_attitude
+from handplan.core.attitude import optimal_attitude
+from handplan.core.statics import Grasp, forces_in_cones, theorem_attitude
 from handplan.errors import GraspError, HandError, JobError
 from handplan.results import (
     FRICTION_INFEASIBLE,
@@ -153,7 +154,7 @@ def plan(
     p_OC, n_O = shape.check_contacts(p_raw, tol=options.contact_tolerance, names=list(fingers))
     com_O = np.asarray(shape.com_O, dtype=float)
     grasp = Grasp(p_OC - com_O, n_O, mass=shape.mass)
-    theorem = optimal_attitude(grasp)  # pulling allowed: the bound every attitude's cost is measured against
+    theorem = theorem_attitude(grasp)  # pulling allowed: the bound every attitude's cost is measured against
     base: dict[str, Any] = dict(
         hand=hand.name,
         hand_urdf=str(hand.urdf),
@@ -164,7 +165,7 @@ def plan(
         contacts_O=p_OC,
         normals_O=n_O,
         com_O=com_O,
-        theorem_gravity_dir_O=theorem.gravity_dir,
+        theorem_gravity_dir_O=theorem.gravity_dir_O,
         theorem_pushes=theorem.pushes,
         theorem_in_cones=forces_in_cones(grasp, theorem.forces, mu_),
         mu=mu_,
@@ -191,12 +192,12 @@ def plan(
         return PlanResult(
             status=FRICTION_INFEASIBLE,
             reason=why,
-            gravity_dir_O=attitude.gravity_dir.tolist(),
+            gravity_dir_O=attitude.gravity_dir_O.tolist(),
             timing_s=timing,
             **base,
         )
     f_O = np.asarray(friction.forces)
-    g_O = np.asarray(attitude.gravity_dir)
+    g_O = np.asarray(attitude.gravity_dir_O)
     base.update(gravity_dir_O=g_O, cost=float(attitude.cost), friction=friction.to_dict())
     timing["attitude"] = time.perf_counter() - t0
 

@@ -2,7 +2,7 @@
 
 Sec. II-A's rectangle (Fig. 1, and the contacts its printed (2) places), Sec. III-B's two triangles, and
 three grasps the paper has no case for. :func:`solve_case` compares the closed form
-(handplan.core.statics.optimal_attitude) with an independent numerical minimum of V
+(handplan.core.statics.theorem_attitude) with an independent numerical minimum of V
 (:func:`~handplan.core.paper.minimize.numerical_minimum`) and with the paper's claimed optimum.
 """
 
@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from handplan.core._arrays import readonly
 from handplan.core.paper.formulas import SQRT3, contacts_of_planar_matrix, rectangle_grasp_matrix_printed
 from handplan.core.paper.minimize import NumericalMinimum, grasp_cost, line_angle, numerical_minimum
-from handplan.core.statics import DEFAULT_GRAVITY, Grasp, gravity_dir_from_angles, optimal_attitude
+from handplan.core.statics import DEFAULT_GRAVITY, Grasp, gravity_dir_from_angles, theorem_attitude
 
 __all__ = [
     "AGREE_ANGLE",
@@ -158,7 +158,7 @@ class CaseResult:
     """
 
     case: PaperCase
-    gravity_dir: Array
+    gravity_dir_O: Array
     angles: dict[str, float]
     cost: float
     bound: float
@@ -184,7 +184,7 @@ class CaseResult:
 def solve_case(case: PaperCase) -> CaseResult:
     """Solve one case by the closed form and by an independent numerical minimization of V."""
     grasp = Grasp(case.contacts, mass=case.mass, gravity=DEFAULT_GRAVITY)
-    res = optimal_attitude(grasp)
+    res = theorem_attitude(grasp)
     normal = None
     if grasp.rank_deficient:
         axis = np.cross(grasp.contacts[0], grasp.contacts[1])
@@ -193,16 +193,16 @@ def solve_case(case: PaperCase) -> CaseResult:
     num = numerical_minimum(grasp_cost(grasp), grasp.dim, plane_normal=normal)
     claimed_err = claimed_cost = None
     if case.claimed_gravity_dir is not None:
-        claimed_err = line_angle(case.claimed_gravity_dir, res.gravity_dir)
+        claimed_err = line_angle(case.claimed_gravity_dir, res.gravity_dir_O)
         claimed_cost = float(grasp_cost(grasp)(np.asarray(case.claimed_gravity_dir)[None, :])[0])
     return CaseResult(
         case=case,
-        gravity_dir=res.gravity_dir,
+        gravity_dir_O=res.gravity_dir_O,
         angles=res.angles,
         cost=res.cost,
         bound=grasp.min_cost,
         numerical=num,
-        angle_error=line_angle(num.gravity_dir, res.gravity_dir),
+        angle_error=line_angle(num.gravity_dir_O, res.gravity_dir_O),
         cost_error=abs(num.cost - res.cost) / res.cost,
         claimed_angle_error=claimed_err,
         claimed_cost=claimed_cost,

@@ -54,7 +54,7 @@ class NumericalMinimum:
         grid: number of grid points.
     """
 
-    gravity_dir: Array
+    gravity_dir_O: Array
     cost: float
     method: str
     grid: int

@@ -96,7 +96,7 @@ def equation_11() -> ErratumCheck:
     """(11) against the numerical minimum of the model's V for Fig. 1's geometry."""
     theta11 = _theta11()
     num = numerical_minimum(grasp_cost(_rect()), 2)
-    th_model = paper_angles(lower_sign(num.gravity_dir))["theta"]
+    th_model = paper_angles(lower_sign(num.gravity_dir_O))["theta"]
     return compare(
         "(11)",
         "θ* for Fig. 1's geometry [rad]",
@@ -129,7 +129,7 @@ def equation_2_implies_11() -> ErratumCheck:
     theta11 = _theta11()
     Lp = rectangle_grasp_matrix_printed(L1, L2, r1, r2)
     pc = contacts_of_planar_matrix(Lp)
-    th_printed_L = paper_angles(lower_sign(numerical_minimum(_v_of_matrix(Lp), 2).gravity_dir))
+    th_printed_L = paper_angles(lower_sign(numerical_minimum(_v_of_matrix(Lp), 2).gravity_dir_O))
     return compare(
         "(2)→(11)",
         "θ* minimizing Mᵀ(LLᵀ)⁻¹M with L as printed in (2) [rad]",

@@ -217,7 +217,7 @@ def equation_54() -> ErratumCheck:
 @functools.lru_cache(maxsize=1)
 def _isosceles_optimum() -> Array:
     """ĝ (3,) minimizing the model's V for the isosceles right triangle, numerically, sign as (55)'s."""
-    return lower_sign(numerical_minimum(grasp_cost(_isosceles()), 3).gravity_dir)
+    return lower_sign(numerical_minimum(grasp_cost(_isosceles()), 3).gravity_dir_O)
 
 
 @erratum
@@ -241,8 +241,8 @@ def equation_55() -> ErratumCheck:
 @erratum
 def equation_52_implies_55() -> ErratumCheck:
     """(52)→(55): the numerical minima of the printed and the corrected (52) against the model's optimum."""
-    g52 = lower_sign(numerical_minimum(formula_cost(isosceles_v_printed, WEIGHT), 3).gravity_dir)
-    g52c = lower_sign(numerical_minimum(formula_cost(isosceles_v_corrected, WEIGHT), 3).gravity_dir)
+    g52 = lower_sign(numerical_minimum(formula_cost(isosceles_v_printed, WEIGHT), 3).gravity_dir_O)
+    g52c = lower_sign(numerical_minimum(formula_cost(isosceles_v_corrected, WEIGHT), 3).gravity_dir_O)
     a52 = paper_angles(g52)
     return compare(
         "(52)→(55)",

@@ -46,14 +46,14 @@ def format_paper_table() -> str:
         c, n = r.case, r.case.contacts.shape[0]
         W2 = (c.mass * DEFAULT_GRAVITY) ** 2
         lines.append(f"[{c.key}] {c.title}  (n={n}, {c.contacts.shape[1]}D)")
-        lines.append(f"  closed form   ĝ={_fmt_vec(r.gravity_dir)}  {_fmt_angles(r.angles)}")
+        lines.append(f"  closed form   ĝ={_fmt_vec(r.gravity_dir_O)}  {_fmt_angles(r.angles)}")
         lines.append(
             f"                V*={r.cost:.9g} N² = {r.cost / W2:.9f} (mg)²   bound (mg)²/n = {r.bound:.9g}"
         )
         g_num = (
-            r.numerical.gravity_dir
-            if float(r.numerical.gravity_dir @ r.gravity_dir) >= 0
-            else -r.numerical.gravity_dir
+            r.numerical.gravity_dir_O
+            if float(r.numerical.gravity_dir_O @ r.gravity_dir_O) >= 0
+            else -r.numerical.gravity_dir_O
         )
         lines.append(
             f"  numerical     ĝ={_fmt_vec(g_num)}  V={r.numerical.cost:.9g} N²  ({r.numerical.method})"
