@@ -190,9 +190,12 @@ def test_dual_newton_agrees_with_clarabel_and_cvxpy() -> None:
         assume(ours.feasible)  # the infeasible draw was checked above; it does not count as compared
         tally["feasible"] += 1
         assert_physical(grasp, g, ours, None if caps is None else [caps] * n)
-        # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error)
-        assert ours.cost <= ref.cost * (1 + 1e-8) + 1e-12 * W**2
-        assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
+        # ours can only be cheaper than an interior-point answer (strong convexity: force error ~ √cost error),
+        # up to the conditioning of the draw: near the edge of feasibility (μ ~ 1e-3 needing forces of
+        # thousands of weights) the references' own equilibrium errors buy them a relative ~1e-8 per weight
+        conditioning = max(1.0, float(np.abs(ours.forces).max()) / W)
+        assert ours.cost <= ref.cost * (1 + 1e-8 * conditioning) + 1e-12 * W**2
+        assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7 * conditioning) + 1e-12 * W**2
         np.testing.assert_allclose(ours.forces, ref.forces, atol=1e-4 * W)
         np.testing.assert_allclose(ours.forces, cvx, atol=3e-4 * W)
         # friction cost ≥ frictionless (min-norm) cost at the same attitude

@@ -90,7 +90,7 @@ def test_checker_rejects_a_pulling_finger(panda_ok):
 
 def test_checker_rejects_unbalanced_forces_and_moved_tips(panda_ok):
     f2 = (np.asarray(panda_ok.forces_W) * 1.1).tolist()
-    assert any("force balance" in s for s in check_plan(_with(panda_ok, forces_W=f2)))
+    assert any("net force" in s for s in check_plan(_with(panda_ok, forces_W=f2)))
     X = np.asarray(panda_ok.X_WO).copy()
     X[0, 3] += 0.005
     assert any("FK tip" in s for s in check_plan(_with(panda_ok, X_WO=X.tolist())))

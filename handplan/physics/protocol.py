@@ -102,7 +102,7 @@ def _resolve_hand(result: PlanResult, hand: Hand | str | None) -> Hand:
 def _resolve_mu(result: PlanResult, mu: float | None) -> float:
     value = mu
     if value is None:
-        value = result.mu if result.mu is not None else getattr(result, "mu_assumed", None)
+        value = result.mu
     if value is None:
         raise SimulationError(
             "the plan assumed unlimited friction (mu = null), which a simulation cannot model; give a "
