@@ -1,0 +1,419 @@
+"""Candidate grasps from sampled hand configurations: place the object among the fingertips, snap, filter.
+
+For every sampled configuration (:mod:`handplan.robot.workspace`) and a few object orientations, the
+object is placed where its surface best meets the fingertips (a damped Gauss–Newton fit of its position
+so that each tip centre lies one tip radius outside the surface), each tip is snapped to its closest
+surface point, and the set is kept when
+
+- every tip is within ``snap_tol_m`` of touching (|signed distance − r| small: IK moves it the rest),
+- the surface normal at each contact points from the contact to the tip centre (no edge or corner
+  contact), or, for a flat pad, against the pad's normal,
+- no two fingertip spheres overlap, and every outward normal points away from the COM (the friction
+  model needs n·p > 0 about the COM),
+- every contact is in an allowed region (when any is given) and in no forbidden one.
+
+The survivors are scored in batch (:func:`score_candidates`): the theorem's attitude (closed form), whether
+its forces push inside the friction cones, and an estimate of the Ferrari–Canny ε from the support
+function of the primitive wrenches along fixed directions (an upper bound of ε, cheap for thousands).
+
+Frames: B the hand base (URDF root), O the object's shape frame; ``X_BO`` places O in B. For a floating
+hand the planner is free to move B, for a fixed one B is the mount (``hand.X_WB``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handplan.core.regions import Region, admissible
+from handplan.core.statics import optimal_attitude_batch
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.hands import Hand
+    from handplan.robot.objects import Shape
+    from handplan.robot.workspace import Workspace
+
+__all__ = [
+    "CandidateSet",
+    "Funnel",
+    "SurfaceQuery",
+    "generate_candidates",
+    "score_candidates",
+]
+
+Array = NDArray[np.float64]
+
+DEFAULT_SNAP_TOL_M = 0.004  # a tip may be this far from touching the surface; IK closes the gap [m]
+FIT_ITERATIONS = 5  # Gauss–Newton steps of the object position fit
+FIT_DAMPING = 1e-3  # Levenberg damping of the position fit (keeps two-finger fits bounded) [-]
+FIT_MAX_STEP_M = 0.05  # largest position step of one Gauss–Newton iteration [m]
+CONTACT_NORMAL_MAX_RAD = math.radians(15.0)  # tip centre within this of the contact's normal line [rad]
+PAD_NORMAL_MAX_RAD = math.radians(20.0)  # a flat pad faces the surface within this [rad]
+TIP_CLEARANCE_M = 1e-3  # fingertip spheres of two contacts keep at least this gap [m]
+MESH_SURFACE_SAMPLES = (
+    20000  # surface points of a mesh's nearest-point index (≈1 mm apart on a hand-sized object)
+)
+EPSILON_DIRECTIONS = 256  # wrench directions of the ε estimate
+EPSILON_PYRAMID_EDGES = 6  # friction-pyramid edges per contact in the ε estimate
+NORMAL_SIDE_MIN = 1e-3  # n·(p − com)/|p − com| must exceed this (normals pointing away from the COM) [-]
+SPREAD_SLACK_M = (
+    0.01  # tips farther apart than the object's diameter plus tip spheres plus this are skipped [m]
+)
+EPSILON_SEED = 20240613  # fixed seed of the ε-estimate directions (the same directions for every search)
+
+
+class SurfaceQuery:
+    """Closest surface points, outward normals and signed distances of a shape, for (k, 3) points in O.
+
+    Boxes, spheres and cylinders are exact (the shape's own functions). A mesh uses a nearest-point index
+    over ``MESH_SURFACE_SAMPLES`` surface samples and the tangent plane of the nearest one, which is exact
+    on flat faces and within a fraction of a millimetre elsewhere; :meth:`exact` projects the few points
+    that matter with the mesh's exact closest-point search.
+    """
+
+    def __init__(self, shape: Shape, seed: int = 0) -> None:
+        self.shape = shape
+        self.is_mesh = shape.shape == "mesh"
+        self._tree = None
+        if self.is_mesh:
+            import trimesh
+            from scipy.spatial import cKDTree
+
+            mesh = shape.as_trimesh()
+            pts, face = trimesh.sample.sample_surface(mesh, MESH_SURFACE_SAMPLES, seed=seed)
+            self._samples = np.asarray(pts, dtype=float)
+            self._normals = np.asarray(mesh.face_normals[face], dtype=float)
+            self._tree = cKDTree(self._samples)
+            lo, hi = mesh.bounds
+            self.center_O = 0.5 * (np.asarray(lo) + np.asarray(hi))
+        else:
+            self.center_O = np.zeros(3)
+
+    def closest(self, P: Array) -> tuple[Array, Array, Array]:
+        """(S, n, sd) for points P (k, 3) in O: closest surface points, outward normals, signed distances [m]."""
+        if self._tree is None:
+            return self.exact(P)
+        _, idx = self._tree.query(P)
+        n = self._normals[idx]
+        sd = np.einsum("ki,ki->k", P - self._samples[idx], n)
+        return P - sd[:, None] * n, n, sd
+
+    def exact(self, P: Array) -> tuple[Array, Array, Array]:
+        """(S, n, sd) by the shape's exact queries (the normal is the one at the projected point S)."""
+        if len(P) == 0:
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        sd = np.asarray(self.shape.signed_distance(P), dtype=float).reshape(-1)
+        S = np.asarray(self.shape.project(P), dtype=float).reshape(-1, 3)
+        n = np.asarray(self.shape.normal_at(S), dtype=float).reshape(-1, 3)
+        return S, n, sd
+
+
+@dataclass(frozen=True)
+class Funnel:
+    """How many candidates survived each filter (for the search's report and its no-grasp reason).
+
+    Attributes:
+        configurations: sampled hand configurations.
+        placements: (configuration, orientation) pairs whose tips could fit around the object.
+        touching: placements where every tip is within the snap tolerance of the surface.
+        clean_contacts: of those, contacts on faces (normal towards the tip or the pad), tips apart,
+            normals away from the COM.
+        in_regions: of those, every contact in an allowed region and none in a forbidden one.
+    """
+
+    configurations: int = 0
+    placements: int = 0
+    touching: int = 0
+    clean_contacts: int = 0
+    in_regions: int = 0
+
+    def to_dict(self) -> dict[str, int]:
+        """A JSON-ready dict."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class CandidateSet:
+    """Candidate grasps: contact sets on the surface, with the sampled configuration that nearly makes them.
+
+    Attributes:
+        fingers: the fingers, in the hand's order (the second axis of the contact arrays).
+        sample: (M,) index of each candidate's configuration in the workspace.
+        X_BO: (M, 4, 4) pose of the object frame O in the hand base B.
+        p_OC: (M, n, 3) contact points on the surface, in O [m].
+        n_O: (M, n, 3) outward unit normals at the contacts, in O.
+        snap_m: (M,) the largest distance a tip must move to touch its contact [m].
+        funnel: the :class:`Funnel` of the generation.
+    """
+
+    fingers: tuple[str, ...]
+    sample: NDArray[np.int64]
+    X_BO: Array
+    p_OC: Array
+    n_O: Array
+    snap_m: Array
+    funnel: Funnel = field(default_factory=Funnel)
+
+    def __len__(self) -> int:
+        return int(self.sample.shape[0])
+
+    def take(self, idx: NDArray[np.int64]) -> CandidateSet:
+        """The candidates at ``idx``, in that order."""
+        return CandidateSet(
+            self.fingers,
+            self.sample[idx],
+            self.X_BO[idx],
+            self.p_OC[idx],
+            self.n_O[idx],
+            self.snap_m[idx],
+            self.funnel,
+        )
+
+
+def _random_rotations(rng: np.random.Generator, k: int) -> Array:
+    """(k, 3, 3) rotations uniform on SO(3) (normalized Gaussian quaternions)."""
+    q = rng.normal(size=(4, k))
+    q /= np.linalg.norm(q, axis=0)
+    w, x, y, z = q
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=1,
+    )
+
+
+def _pairwise_tip_distances(t: Array) -> Array:
+    """(M, n(n−1)/2) distances between the tip centres (M, n, 3)."""
+    i, j = np.triu_indices(t.shape[1], k=1)
+    return np.linalg.norm(t[:, i] - t[:, j], axis=2)
+
+
+def generate_candidates(
+    ws: Workspace,
+    hand: Hand,
+    shape: Shape,
+    fingers: tuple[str, ...],
+    *,
+    rng: np.random.Generator,
+    orientations: int = 4,
+    R_BO_fixed: Array | None = None,
+    p_BO_fixed: Array | None = None,
+    allowed: tuple[Region, ...] = (),
+    forbidden: tuple[Region, ...] = (),
+    snap_tol_m: float = DEFAULT_SNAP_TOL_M,
+    surface: SurfaceQuery | None = None,
+) -> CandidateSet:
+    """Contact sets the sampled configurations nearly touch, placed and snapped onto the object.
+
+    Args:
+        ws: sampled configurations of ``hand``.
+        hand: the hand (tip radius, flat pads).
+        shape: the object.
+        fingers: the fingers that touch (a subset of ``ws.fingers``, in the hand's order).
+        rng: the random generator (object orientations).
+        orientations: object orientations tried per configuration (ignored when ``R_BO_fixed`` is given).
+        R_BO_fixed: (3, 3) one fixed orientation of O in B, or None for random ones.
+        p_BO_fixed: (3,) a fixed position of O in B [m], or None to fit it.
+        allowed: regions a contact must lie in (one of them), when any.
+        forbidden: regions no contact may lie in.
+        snap_tol_m: the farthest a tip may be from touching [m].
+        surface: a prepared :class:`SurfaceQuery` of ``shape`` (built here when None).
+
+    Returns:
+        A :class:`CandidateSet` (possibly empty) with its :class:`Funnel`.
+    """
+    surface = surface or SurfaceQuery(shape)
+    r = float(hand.tip_radius)
+    cols = np.array([ws.fingers.index(f) for f in fingers], dtype=int)
+    T = np.asarray(ws.p_BT[:, cols])  # (N, n, 3) tip centres in B
+    N, n = T.shape[0], T.shape[1]
+    funnel = {"configurations": N}
+
+    # Tips that cannot all touch one object of this size (too far apart) or overlap are skipped.
+    d = _pairwise_tip_distances(T)
+    diameter = 2.0 * (float(shape.bounding_radius) + float(np.linalg.norm(surface.center_O))) + 2.0 * r
+    fit = (d.max(axis=1) <= diameter + SPREAD_SLACK_M) & (d.min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M)
+    keep = np.flatnonzero(fit)
+    k = 1 if R_BO_fixed is not None else int(orientations)
+    sample = np.repeat(keep, k)
+    M = sample.size
+    funnel["placements"] = M
+    if R_BO_fixed is not None:
+        R = np.broadcast_to(np.asarray(R_BO_fixed, dtype=float), (M, 3, 3)).copy()
+    else:
+        R = _random_rotations(rng, M)
+    t = T[sample]  # (M, n, 3)
+    c_O = surface.center_O
+    if p_BO_fixed is not None:
+        p = np.broadcast_to(np.asarray(p_BO_fixed, dtype=float), (M, 3)).copy()
+    else:
+        p = t.mean(axis=1) - np.einsum("mij,j->mi", R, c_O)  # the object's centre at the tips' centroid
+        for _ in range(FIT_ITERATIONS):
+            x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # tips in O
+            _, nrm, sd = surface.closest(x.reshape(-1, 3))
+            e = sd.reshape(M, n) - r  # (M, n) how far each tip is from touching
+            nB = np.einsum("mij,mnj->mni", R, nrm.reshape(M, n, 3))  # normals in B
+            # residual e_i(p) with ∂e_i/∂p = −n_B,i: solve (JᵀJ + λI) Δ = −Jᵀe with J = −n_B
+            A = np.einsum("mni,mnj->mij", nB, nB) + FIT_DAMPING * np.eye(3)
+            step = np.linalg.solve(A, np.einsum("mni,mn->mi", nB, e)[..., None])[..., 0]
+            norm = np.linalg.norm(step, axis=1, keepdims=True)
+            step *= np.minimum(1.0, FIT_MAX_STEP_M / np.maximum(norm, 1e-12))
+            p += step
+    x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # (M, n, 3) tips in O
+    _, _, sd = surface.closest(x.reshape(-1, 3))
+    e = np.abs(sd.reshape(M, n) - r)
+    touching = np.flatnonzero(e.max(axis=1) <= snap_tol_m)
+    funnel["touching"] = touching.size
+    sample, R, p, x, e = sample[touching], R[touching], p[touching], x[touching], e[touching]
+    M = sample.size
+
+    # Exact contacts and normals where the shape gives them (a mesh: the exact projection of the survivors).
+    S, nrm, _ = surface.exact(x.reshape(-1, 3))
+    S, nrm = S.reshape(M, n, 3), nrm.reshape(M, n, 3)
+    good = np.ones(M, dtype=bool)
+    if r > 0.0:
+        u = x - S
+        u_len = np.linalg.norm(u, axis=2)
+        cos = np.einsum("mni,mni->mn", u, nrm) / np.maximum(u_len, 1e-12)
+        good &= np.all(cos >= math.cos(CONTACT_NORMAL_MAX_RAD), axis=1)
+    pads = [f for f in fingers if f in hand.pad_normals]
+    for f in pads:
+        i = fingers.index(f)
+        a_B = np.einsum("mij,j->mi", ws.R_BT[sample, ws.fingers.index(f)], hand.pad_normals[f])
+        a_O = np.einsum("mji,mj->mi", R, a_B)
+        good &= np.einsum("mi,mi->m", a_O, -nrm[:, i]) >= math.cos(PAD_NORMAL_MAX_RAD)
+    targets = S + r * nrm
+    if n > 1:
+        good &= _pairwise_tip_distances(targets).min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M
+    rel = S - np.asarray(shape.com_O)
+    side = np.einsum("mni,mni->mn", rel, nrm) / np.maximum(np.linalg.norm(rel, axis=2), 1e-12)
+    good &= np.all(side > NORMAL_SIDE_MIN, axis=1)
+    funnel["clean_contacts"] = int(good.sum())
+    if allowed or forbidden:
+        good &= admissible(S.reshape(-1, 3), allowed, forbidden).reshape(M, n).all(axis=1)
+    funnel["in_regions"] = int(good.sum())
+    idx = np.flatnonzero(good)
+    X = np.tile(np.eye(4), (idx.size, 1, 1))
+    X[:, :3, :3] = R[idx]
+    X[:, :3, 3] = p[idx]
+    return CandidateSet(
+        fingers=tuple(fingers),
+        sample=sample[idx].astype(np.int64),
+        X_BO=X,
+        p_OC=S[idx],
+        n_O=nrm[idx],
+        snap_m=e[idx].max(axis=1) if idx.size else np.zeros(0),
+        funnel=Funnel(**funnel),
+    )
+
+
+@dataclass(frozen=True)
+class Scores:
+    """Batched scores of candidates.
+
+    Attributes:
+        gravity_dir_O: (M, 3) the theorem's attitude of each candidate (gravity direction in O).
+        theorem_in_cones: (M,) the theorem's equal-share forces push inside every friction cone.
+        epsilon_estimate: (M,) an upper estimate of the Ferrari–Canny ε (support function along
+            ``EPSILON_DIRECTIONS`` fixed wrench directions); ≤ 0 means certainly no force closure.
+    """
+
+    gravity_dir_O: Array
+    theorem_in_cones: NDArray[np.bool_]
+    epsilon_estimate: Array
+
+
+def _unit_directions(k: int, dim: int) -> Array:
+    v = np.random.default_rng(EPSILON_SEED).normal(size=(k, dim))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+_EPS_DIRECTIONS = _unit_directions(EPSILON_DIRECTIONS, 6)
+
+
+def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) -> Scores:
+    """The theorem's attitude, whether its forces fit the cones, and the ε estimate, for every candidate.
+
+    Args:
+        cands: the candidates.
+        com_O: (3,) the centre of mass in O [m].
+        mass: the object's mass [kg].
+        mu: the friction coefficient.
+    """
+    M, n = cands.p_OC.shape[:2]
+    if M == 0:
+        z = np.zeros((0, 3))
+        return Scores(z, np.zeros(0, dtype=bool), np.zeros(0))
+    p = cands.p_OC - np.asarray(com_O)  # (M, n, 3) at the COM
+    nrm = cands.n_O
+    g = optimal_attitude_batch(p, mass).gravity_dir  # (M, 3); NaN where not prehensile
+    cos_cone = 1.0 / math.sqrt(1.0 + mu * mu)
+    with np.errstate(invalid="ignore"):
+        in_cones = np.all(np.einsum("mi,mni->mn", g, nrm) >= cos_cone, axis=1)
+    # primitive wrenches of unit normal forces on the edges of each friction pyramid
+    helper = np.where(np.abs(nrm[..., 0:1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    t1 = np.cross(nrm, helper)
+    t1 /= np.linalg.norm(t1, axis=2, keepdims=True)
+    t2 = np.cross(nrm, t1)
+    th = 2.0 * math.pi * np.arange(EPSILON_PYRAMID_EDGES) / EPSILON_PYRAMID_EDGES
+    f = (
+        -nrm[:, :, None, :]
+        + mu * np.cos(th)[None, None, :, None] * t1[:, :, None, :]
+        + mu * np.sin(th)[None, None, :, None] * t2[:, :, None, :]
+    )  # (M, n, k, 3)
+    L = np.linalg.norm(p, axis=2).max(axis=1)  # (M,) the moment scale, as handplan.core.quality
+    tau = np.cross(p[:, :, None, :], f) / L[:, None, None, None]
+    w = np.concatenate([f, tau], axis=3).reshape(M, -1, 6)  # (M, n·k, 6)
+    support = (w @ _EPS_DIRECTIONS.T).max(axis=1)  # (M, D): the hull's support function along each direction
+    eps = support.min(axis=1)
+    eps = np.where(np.isfinite(g).all(axis=1), eps, -np.inf)
+    return Scores(g, in_cones & np.isfinite(g).all(axis=1), eps)
+
+
+def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array | None = None) -> Array:
+    """(M,) the smallest hand–object signed distance [m] at each candidate's sampled configuration.
+
+    The object sits at the candidate's ``X_BO``; the tips of the candidate's fingers are left out (they
+    must touch). Uses the Drake model :func:`handplan.robot.ik.get_hand_model` builds for the planner.
+
+    Args:
+        model: a :class:`handplan.robot.ik.HandModel` with the object's collision geometry.
+        ws: the workspace the candidates were sampled from.
+        cands: the candidates.
+        X_WB: (4, 4) the base pose in W (default: the identity for a floating hand, the mount otherwise).
+    """
+    from handplan._pydrake import pydrake as _drake
+
+    geometry = _drake("geometry")
+    hand = model.hand
+    X_WB = np.eye(4) if X_WB is None else np.asarray(X_WB, dtype=float)
+    if not hand.floating:
+        X_WB = np.asarray(hand.X_WB, dtype=float)
+    out = np.full(len(cands), math.inf)
+    if not model.object_geometry_ids or len(cands) == 0:
+        return out
+    touching = [g for f in cands.fingers for g in model.tip_geometry[f]]
+    with model._lock:
+        manager = model.scene_graph.collision_filter_manager(model.sg_context)
+        fid = None
+        if touching:
+            fid = manager.ApplyTransient(
+                geometry.CollisionFilterDeclaration().ExcludeBetween(
+                    geometry.GeometrySet(touching), geometry.GeometrySet(model.object_geometry_ids)
+                )
+            )
+        try:
+            for m in range(len(cands)):
+                q = model.q_full(ws.q_dict(int(cands.sample[m])), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
+                out[m] = model.min_hand_object_distance(q)
+        finally:
+            if fid is not None:
+                manager.RemoveDeclaration(fid)
+    return out

@@ -1,0 +1,148 @@
+"""The hand's reachable fingertips: forward kinematics of random joint configurations within the limits.
+
+:func:`sample_workspace` draws joint configurations of a hand, half of them near its nominal posture
+(each joint moved by up to ``NEAR_NOMINAL_SPREAD`` of its range) and half uniformly within the limits,
+and records every fingertip's centre and orientation in the hand base frame B (the URDF root) by
+Pinocchio forward kinematics. URDF ``<mimic>`` couplings are respected. The Pinocchio model is the one
+:func:`handplan.robot.torques.get_pinocchio_model` builds and caches per hand, so no second model is made.
+Samples are cached per (hand, count, seed): a search over many objects pays for them once.
+
+Frames: B the hand base (URDF root; the palm of a floating hand, the mount of a fixed one), T_i the tip
+frame of finger i, whose origin is the centre of the fingertip sphere.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handplan.core._arrays import readonly as _readonly
+from handplan.errors import HandError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.hands import Hand
+
+__all__ = ["NEAR_NOMINAL_SPREAD", "Workspace", "sample_workspace"]
+
+Array = NDArray[np.float64]
+
+NEAR_NOMINAL_SPREAD = 0.35  # near-nominal samples move each joint by up to this fraction of its range [-]
+NEAR_NOMINAL_FRACTION = 0.5  # share of the samples drawn near the nominal posture [-]
+UNBOUNDED_RANGE_RAD = 2.0 * np.pi  # the range assumed for a joint without limits (continuous) [rad]
+
+
+@dataclass(frozen=True, eq=False)
+class Workspace:
+    """Sampled configurations of a hand and the fingertips they put where.
+
+    Attributes:
+        hand: the hand's name.
+        joints: the movable joints, in ``hand.joint_names`` order (the columns of ``q``).
+        fingers: the hand's fingers (the second axis of ``p_BT`` and ``R_BT``).
+        q: (N, J) joint positions [rad or m].
+        p_BT: (N, F, 3) tip-frame origins (fingertip sphere centres) in the base frame B [m].
+        R_BT: (N, F, 3, 3) tip-frame orientations in B.
+        seed: the random seed the samples were drawn with.
+    """
+
+    hand: str
+    joints: tuple[str, ...]
+    fingers: tuple[str, ...]
+    q: Array
+    p_BT: Array
+    R_BT: Array
+    seed: int
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+    def q_dict(self, i: int) -> dict[str, float]:
+        """Joint name → position of sample i."""
+        return {j: float(v) for j, v in zip(self.joints, self.q[i], strict=True)}
+
+
+_CACHE: dict[tuple[int, int, int], tuple[Hand, Workspace]] = {}
+_CACHE_LOCK = threading.Lock()
+
+
+def sample_workspace(hand: Hand, count: int, seed: int = 0) -> Workspace:
+    """Sample ``count`` joint configurations of ``hand`` and their fingertip poses in B (cached).
+
+    Args:
+        hand: the :class:`~handplan.robot.hands.Hand`.
+        count: number of configurations, ≥ 1.
+        seed: random seed; the same (hand, count, seed) gives the same samples.
+
+    Returns:
+        A :class:`Workspace`.
+
+    Raises:
+        HandError: count < 1.
+    """
+    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
+        raise HandError(f"the number of sampled configurations must be an integer ≥ 1, got {count!r}")
+    key = (id(hand), int(count), int(seed))
+    with _CACHE_LOCK:
+        entry = _CACHE.get(key)
+        if entry is not None and entry[0] is hand:
+            return entry[1]
+    ws = _sample(hand, int(count), int(seed))
+    with _CACHE_LOCK:
+        _CACHE[key] = (hand, ws)
+    return ws
+
+
+def _sample_joints(hand: Hand, count: int, rng: np.random.Generator) -> Array:
+    """(count, J) joint positions: near-nominal and uniform samples, mimic joints following their masters."""
+    lo, hi = hand.position_limits()
+    nominal = hand.nominal_q()
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    span = np.where(finite, hi - lo, UNBOUNDED_RANGE_RAD)
+    lo_s = np.where(finite, lo, nominal - 0.5 * span)
+    hi_s = np.where(finite, hi, nominal + 0.5 * span)
+    n_near = int(round(NEAR_NOMINAL_FRACTION * count))
+    near = nominal + NEAR_NOMINAL_SPREAD * span * rng.uniform(-1.0, 1.0, (n_near, len(span)))
+    wide = rng.uniform(lo_s, hi_s, (count - n_near, len(span)))
+    q = np.clip(np.concatenate([near, wide]), lo_s, hi_s)
+    index = {j: k for k, j in enumerate(hand.joint_names)}
+    for j in hand.joints:
+        if j.mimic is not None and j.mimic in index:
+            q[:, index[j.name]] = j.multiplier * q[:, index[j.mimic]] + j.offset
+    return q
+
+
+def _sample(hand: Hand, count: int, seed: int) -> Workspace:
+    import pinocchio as pin
+
+    from handplan.robot.torques import get_pinocchio_model
+
+    rng = np.random.default_rng(seed)
+    q = _sample_joints(hand, count, rng)
+    pm = get_pinocchio_model(hand)
+    cols = np.array([pm.idx_q[j] for j in hand.joint_names], dtype=int)
+    frames = [pm.tip_frame_ids[f] for f in hand.fingers]
+    p = np.empty((count, len(frames), 3))
+    R = np.empty((count, len(frames), 3, 3))
+    with pm._lock:
+        model, data = pm.model, pm.data
+        qv = pm.q_vector({}, np.eye(4))  # the free-flyer root at identity: poses come out in B
+        for i in range(count):
+            qv[cols] = q[i]
+            pin.forwardKinematics(model, data, qv)
+            for k, fid in enumerate(frames):
+                X = pin.updateFramePlacement(model, data, fid)
+                p[i, k] = X.translation
+                R[i, k] = X.rotation
+    return Workspace(
+        hand=hand.name,
+        joints=tuple(hand.joint_names),
+        fingers=tuple(hand.fingers),
+        q=_readonly(q),
+        p_BT=_readonly(p),
+        R_BT=_readonly(R),
+        seed=seed,
+    )

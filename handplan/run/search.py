@@ -1,0 +1,478 @@
+"""search(): a hand and an object in; the best verified grasps out, the planner choosing the contacts.
+
+The arrows (docs/search.md)::
+
+    sampled hand configurations (forward kinematics, once per hand)
+      → the object placed among the fingertips, tips snapped to the surface  (thousands of candidates)
+      → region, contact and clearance filters; the theorem and an ε estimate in batch  → ranked candidates
+      → plan() on the best, in rank order (friction search, IK, torques)  → verified grasps
+      → K grasps that differ in contacts or in hand configuration, ranked by their Ferrari–Canny ε
+
+A grasp is *verified* when its plan is ``ok`` and its configuration was checked free of hand–object
+penetration (``ik.collision_checked``). Nothing found is an answer: a :class:`SearchResult` with status
+``no_grasp`` and a reason that names the step that removed the last candidate (reach, regions, friction,
+IK, torques), never an exception. The same seed gives the same grasps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from handplan.core.quality import epsilon_quality
+from handplan.core.regions import Region
+from handplan.core.statics import Grasp
+from handplan.errors import GraspError, HandError, HandplanError, JobError
+from handplan.results import FRICTION_INFEASIBLE, IK_FAILED, OK, TORQUE_EXCEEDED, PlanResult
+from handplan.robot.hands import Hand, load_hand
+from handplan.robot.objects import Shape, object_from_dict
+from handplan.run.jobs import PlanOptions
+
+__all__ = [
+    "DEFAULT_CONFIGURATIONS",
+    "DEFAULT_FINGERS",
+    "DEFAULT_MU",
+    "DEFAULT_TOP",
+    "NO_GRASP",
+    "SearchGrasp",
+    "SearchResult",
+    "default_fingers",
+    "search",
+]
+
+DEFAULT_MU = 0.5  # μ when none is given: rubber fingertips on common objects (as the planner's default) [-]
+DEFAULT_TOP = 5  # grasps returned
+DEFAULT_CONFIGURATIONS = 20000  # hand configurations sampled per search (cached per hand and seed)
+DEFAULT_ORIENTATIONS = 4  # object orientations tried per configuration
+DEFAULT_IK_RESTARTS = 2  # IK restarts per candidate: a failed candidate is cheaper replaced than retried
+PLANS_PER_GRASP = 8  # at most this many plans per requested grasp before the search gives up [-]
+MIN_PLANS = 40  # ... but at least this many
+DIVERSITY_CONTACT_M = 0.01  # two grasps differ when some contact moved this far [m] ...
+DIVERSITY_JOINT_RAD = 0.25  # ... or some joint this far [rad]
+CLEARANCE_TOL_M = 1e-4  # a sampled configuration may penetrate the object this much and still be tried [m]
+NO_GRASP = "no_grasp"
+SEARCH_STATUSES = (OK, NO_GRASP)
+
+# Fingers a search uses when the job names none: thumb and two opposing fingers for the Allegro hands
+# (the ring finger adds reach problems more than grip); every finger of the other hands.
+DEFAULT_FINGERS: Mapping[str, tuple[str, ...]] = {
+    "allegro_right": ("thumb", "index", "middle"),
+    "ur5_allegro": ("thumb", "index", "middle"),
+}
+
+
+def default_fingers(hand: Hand) -> tuple[str, ...]:
+    """The fingers a search uses by default: :data:`DEFAULT_FINGERS` for registered hands, else all."""
+    return DEFAULT_FINGERS.get(hand.name, tuple(hand.fingers))
+
+
+@dataclass(frozen=True)
+class SearchGrasp:
+    """One verified grasp of a search.
+
+    Attributes:
+        rank: 1 for the best (largest ε), then 2, 3, ...
+        epsilon: the Ferrari–Canny ε of the contacts with the search's μ (handplan.core.quality) [-].
+        force_closure: ε > 0.
+        candidate: the candidate's index in the search's ranked list (0 = first tried).
+        snap_m: how far the sampled configuration's tips were from touching [m].
+        result: the full :class:`~handplan.results.PlanResult` (status ok).
+    """
+
+    rank: int
+    epsilon: float
+    force_closure: bool
+    candidate: int
+    snap_m: float
+    result: PlanResult
+
+    @property
+    def quality(self) -> dict[str, Any]:
+        """The grasp's quality numbers (ε, force closure, the worst torque use and friction use)."""
+        usage = self.result.torque_usage
+        fr = self.result.friction or {}
+        use = fr.get("friction_use") or []
+        return {
+            "epsilon": self.epsilon,
+            "force_closure": self.force_closure,
+            "max_torque_use": max(usage.values()) if usage else None,
+            "max_friction_use": max(use) if use else None,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """One line of grasps.jsonl: the plan result's keys plus ``search`` (rank, quality, candidate)."""
+        d = self.result.to_dict()
+        d["search"] = {
+            "rank": self.rank,
+            "quality": self.quality,
+            "candidate": self.candidate,
+            "snap_m": self.snap_m,
+        }
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> SearchGrasp:
+        """Read a grasps.jsonl line back."""
+        d = dict(d)
+        info = d.pop("search", None)
+        if not isinstance(info, Mapping) or "rank" not in info:
+            raise JobError("a search grasp must carry a 'search' mapping with its rank and quality")
+        q = info.get("quality") or {}
+        eps = q.get("epsilon")
+        return cls(
+            rank=int(info["rank"]),
+            epsilon=math.nan if eps is None else float(eps),
+            force_closure=bool(q.get("force_closure", False)),
+            candidate=int(info.get("candidate", -1)),
+            snap_m=float(info.get("snap_m") or math.nan),
+            result=PlanResult.from_dict(d),
+        )
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The outcome of :func:`search`.
+
+    Attributes:
+        status: ``ok`` (at least one verified grasp) or ``no_grasp``.
+        reason: why fewer grasps than requested were found ("" when all were).
+        hand: the hand's name; fingers the fingers used; object the object spec.
+        mu: the friction coefficient the grasps were planned with; mu_assumed True when it is the default.
+        top: how many grasps were asked for; seed the random seed.
+        allowed, forbidden: the regions, in job-file form.
+        grasps: the verified grasps, best first.
+        funnel: candidate counts after each step (configurations, placements, touching, clean contacts,
+            in regions, clear of the object at the sample, planned, and the plans' statuses).
+        timing_s: step → wall time [s].
+    """
+
+    status: str
+    reason: str = ""
+    hand: str = ""
+    fingers: tuple[str, ...] = ()
+    object: dict[str, Any] = field(default_factory=dict)
+    mu: float = math.nan
+    mu_assumed: bool = False
+    top: int = DEFAULT_TOP
+    seed: int = 0
+    allowed: tuple[dict[str, Any], ...] = ()
+    forbidden: tuple[dict[str, Any], ...] = ()
+    grasps: tuple[SearchGrasp, ...] = ()
+    funnel: dict[str, int] = field(default_factory=dict)
+    timing_s: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.status not in SEARCH_STATUSES:
+            raise ValueError(f"status must be one of {', '.join(SEARCH_STATUSES)}, got {self.status!r}")
+
+    @property
+    def ok(self) -> bool:
+        """True when at least one verified grasp was found."""
+        return self.status == OK
+
+    @property
+    def results(self) -> list[PlanResult]:
+        """The grasps' plan results, best first."""
+        return [g.result for g in self.grasps]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The search summary (search.json): everything but the grasps, which go to grasps.jsonl."""
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "hand": self.hand,
+            "fingers": list(self.fingers),
+            "object": self.object,
+            "mu": self.mu,
+            "mu_assumed": self.mu_assumed,
+            "top": self.top,
+            "seed": self.seed,
+            "allowed": list(self.allowed),
+            "forbidden": list(self.forbidden),
+            "found": len(self.grasps),
+            "grasps": [{"rank": g.rank, "epsilon": g.epsilon, "candidate": g.candidate} for g in self.grasps],
+            "funnel": dict(self.funnel),
+            "timing_s": dict(self.timing_s),
+        }
+
+
+def _as_hand(hand: Hand | str) -> Hand:
+    return hand if isinstance(hand, Hand) else load_hand(hand)
+
+
+def _as_object(obj: Shape | Mapping[str, Any], base_dir: Any) -> Shape:
+    if isinstance(obj, Shape):
+        return obj
+    if isinstance(obj, Mapping):
+        return object_from_dict(obj, base_dir=base_dir)
+    raise JobError(f"object must be a Shape or a mapping like {{shape: box, size: [...]}}, got {obj!r}")
+
+
+def _collision_geometry(shape: Shape) -> Any:
+    """The object's collision geometry as the planner builds it (so both share one cached Drake model)."""
+    from handplan.robot.ik import CollisionGeometry
+
+    d = shape.to_dict()
+    kind = d["shape"]
+    if kind == "box":
+        return CollisionGeometry.box(*d["size"])
+    if kind == "sphere":
+        return CollisionGeometry.sphere(d["size"])
+    if kind == "cylinder":
+        return CollisionGeometry.cylinder(*d["size"])
+    return CollisionGeometry.convex(shape.as_trimesh().convex_hull.vertices)
+
+
+def _check_int(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise JobError(f"{name} must be an integer ≥ {minimum}, got {value!r}")
+    return int(value)
+
+
+def _differs(a: PlanResult, b: PlanResult) -> bool:
+    """Two grasps differ when some contact moved DIVERSITY_CONTACT_M or some joint DIVERSITY_JOINT_RAD."""
+    dc = np.linalg.norm(np.asarray(a.contacts_O) - np.asarray(b.contacts_O), axis=1).max()
+    dq = max(abs(a.q[j] - b.q.get(j, a.q[j])) for j in a.q) if a.q else 0.0
+    return bool(dc >= DIVERSITY_CONTACT_M or dq >= DIVERSITY_JOINT_RAD)
+
+
+def _no_grasp_reason(funnel: Mapping[str, int], regions: str, mu: float, top: int, found: int) -> str:
+    """The step that removed the last candidate, in words."""
+    f = funnel
+    head = f"found {found} of {top} requested grasp(s)" if found else "no grasp found"
+    steps = [
+        (
+            "placements",
+            f"no sampled hand configuration ({f['configurations']}) spreads its fingertips around "
+            "an object of this size (reach)",
+        ),
+        (
+            "touching",
+            f"in none of {f['placements']} placements of the object among the fingertips do all "
+            "fingertips touch its surface (reach)",
+        ),
+        (
+            "clean_contacts",
+            f"none of {f['touching']} touching placements has every contact on a face with "
+            "its normal toward the fingertip and away from the centre of mass",
+        ),
+        (
+            "in_regions",
+            f"none of {f['clean_contacts']} reachable contact sets lies inside the regions ({regions})",
+        ),
+        (
+            "clear",
+            f"in none of {f['in_regions']} reachable contact sets inside the regions is the sampled "
+            "hand clear of the object (reach without penetration)",
+        ),
+    ]
+    for key, text in steps:
+        if f.get(key, 0) == 0:
+            return f"{head}: {text}"
+    planned = f.get("planned", 0)
+    parts = []
+    for key, text in (
+        (FRICTION_INFEASIBLE, f"friction infeasible with μ = {mu:g}"),
+        (IK_FAILED, "inverse kinematics failed (reach, penetration)"),
+        (TORQUE_EXCEEDED, "torque limits exceeded"),
+        ("unverified", "not verified free of penetration"),
+        ("duplicate", "the same grasp as a better one"),
+        ("invalid", "rejected by the planner's input checks"),
+    ):
+        if f.get(key):
+            parts.append(f"{f[key]} {text}")
+    tried = f"of {planned} candidate(s) planned, " + ", ".join(parts) if parts else f"{planned} planned"
+    untried = f.get("clear", 0) - planned
+    more = f"; {untried} clear candidate(s) were left untried (plan budget)" if untried > 0 else ""
+    return f"{head}: {tried}{more}"
+
+
+def search(
+    hand: Hand | str,
+    obj: Shape | Mapping[str, Any],
+    *,
+    fingers: Sequence[str] | None = None,
+    mu: float | None = None,
+    allowed: Sequence[Region] = (),
+    forbidden: Sequence[Region] = (),
+    top: int = DEFAULT_TOP,
+    seed: int = 0,
+    options: PlanOptions | None = None,
+    base_dir: Any = None,
+    configurations: int = DEFAULT_CONFIGURATIONS,
+    orientations: int = DEFAULT_ORIENTATIONS,
+    max_plans: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SearchResult:
+    """Find up to ``top`` verified grasps of ``obj`` by ``hand`` with contacts inside the allowed regions.
+
+    Args:
+        hand: a :class:`~handplan.robot.hands.Hand`, a registered name or a spec path.
+        obj: a :class:`~handplan.robot.objects.Shape` or its job-file dict (primitives, OBJ/STL meshes).
+        fingers: the fingers that touch (default :func:`default_fingers`).
+        mu: Coulomb friction coefficient (default :data:`DEFAULT_MU`, reported as assumed).
+        allowed: regions (handplan.core.regions) of which every contact must lie in one, when any.
+        forbidden: regions no contact may lie in.
+        top: how many grasps to return, ≥ 1.
+        seed: random seed of the sampled configurations and object orientations.
+        options: planner options (IK restarts default to :data:`DEFAULT_IK_RESTARTS` when not given;
+            ``object_position`` and ``object_yaw`` fix the object of a fixed-base hand).
+        base_dir: folder a relative mesh path in ``obj`` is relative to.
+        configurations: hand configurations sampled.
+        orientations: object orientations tried per configuration.
+        max_plans: at most this many plan() calls (default max(MIN_PLANS, PLANS_PER_GRASP · top)).
+        progress: called as progress(found, planned) after every plan (the CLI's progress bar).
+
+    Returns:
+        A :class:`SearchResult`: ``ok`` with the grasps best first, or ``no_grasp`` with the reason.
+
+    Raises:
+        HandplanError: an unknown hand or finger, a malformed object, region or option.
+    """
+    from handplan.robot.candidates import (
+        SurfaceQuery,
+        generate_candidates,
+        sample_clearance,
+        score_candidates,
+    )
+    from handplan.robot.ik import get_hand_model
+    from handplan.robot.workspace import sample_workspace
+    from handplan.run.planner import plan
+
+    t0 = time.perf_counter()
+    timing: dict[str, float] = {}
+    hand = _as_hand(hand)
+    shape = _as_object(obj, base_dir)
+    top = _check_int("top", top, 1)
+    seed = _check_int("seed", seed, 0)
+    configurations = _check_int("configurations", configurations, 1)
+    orientations = _check_int("orientations", orientations, 1)
+    budget = (
+        max(MIN_PLANS, PLANS_PER_GRASP * top) if max_plans is None else _check_int("max_plans", max_plans, 1)
+    )
+    mu_assumed = mu is None
+    mu_ = DEFAULT_MU if mu is None else mu
+    if isinstance(mu_, bool) or not isinstance(mu_, int | float) or not math.isfinite(mu_) or mu_ < 0:
+        raise GraspError(f"friction coefficient mu must be a finite number ≥ 0, got {mu!r}")
+    mu_ = float(mu_)
+    finger_set = hand.check_fingers(default_fingers(hand) if fingers is None else list(fingers))
+    if len(finger_set) < 2:
+        raise HandError(f"a search needs at least 2 fingers, got {list(finger_set)}")
+    order_f = tuple(f for f in hand.fingers if f in finger_set)
+    if options is None:
+        options = PlanOptions(ik_restarts=DEFAULT_IK_RESTARTS)
+    if options.object_yaw is not None and options.object_position is None:
+        raise JobError("object_yaw needs object_position: a fixed yaw alone does not place the object")
+    allowed, forbidden = tuple(allowed), tuple(forbidden)
+
+    # Sample the hand and generate candidates.
+    ws = sample_workspace(hand, configurations, seed)
+    timing["workspace"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    R_BO = p_BO = None
+    if options.object_position is not None and not hand.floating:
+        X_WB = np.asarray(hand.X_WB, dtype=float)
+        p_BO = X_WB[:3, :3].T @ (np.asarray(options.object_position) - X_WB[:3, 3])
+    cands = generate_candidates(
+        ws,
+        hand,
+        shape,
+        order_f,
+        rng=rng,
+        orientations=orientations,
+        R_BO_fixed=R_BO,
+        p_BO_fixed=p_BO,
+        allowed=allowed,
+        forbidden=forbidden,
+        surface=SurfaceQuery(shape, seed=seed),
+    )
+    scores = score_candidates(cands, np.asarray(shape.com_O), float(shape.mass), mu_)
+    # best ε estimate first; ties by the sampled configuration's closeness to touching, then by index
+    order = np.lexsort((np.arange(len(cands)), cands.snap_m, -scores.epsilon_estimate))
+    timing["candidates"] = time.perf_counter() - t1
+    funnel: dict[str, int] = dict(cands.funnel.to_dict())
+
+    # Plan the best, in rank order, until `top` verified grasps that differ are found.
+    t2 = time.perf_counter()
+    model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
+    verified: list[tuple[int, float, PlanResult]] = []
+    counts = {"clear": 0, "planned": 0}
+    clearance_s = 0.0
+    for rank_i, i in enumerate(order):
+        if len(verified) >= top or counts["planned"] >= budget:
+            break
+        one = cands.take(np.array([i]))
+        if options.collision:
+            tc = time.perf_counter()
+            clear = float(sample_clearance(model, ws, one)[0]) >= -CLEARANCE_TOL_M
+            clearance_s += time.perf_counter() - tc
+            if not clear:
+                continue
+        counts["clear"] += 1
+        contacts = {f: cands.p_OC[i, k].tolist() for k, f in enumerate(order_f)}
+        counts["planned"] += 1
+        try:
+            result = plan(hand, shape, contacts, mu_, options=options)
+        except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
+            counts["invalid"] = counts.get("invalid", 0) + 1
+            continue
+        status = result.status
+        if status == OK and not result.ik.collision_checked:
+            status = "unverified"
+        elif status == OK and not all(_differs(result, r) for _, _, r in verified):
+            status = "duplicate"
+        counts[status] = counts.get(status, 0) + 1
+        if status == OK:
+            verified.append((rank_i, float(cands.snap_m[i]), result))
+        if progress is not None:
+            progress(len(verified), counts["planned"])
+    # the clear count is of the candidates looked at; the untried rest is unknown
+    timing["plans"] = time.perf_counter() - t2 - clearance_s
+    timing["clearance"] = clearance_s
+    funnel.update(counts)
+
+    # Quality and rank.
+    t3 = time.perf_counter()
+    graded = []
+    for cand_i, snap, result in verified:
+        com = np.asarray(result.com_O)
+        grasp = Grasp(np.asarray(result.contacts_O) - com, np.asarray(result.normals_O), mass=shape.mass)
+        eq = epsilon_quality(grasp, mu_)
+        graded.append((eq.epsilon, eq.force_closure, cand_i, snap, result))
+    graded.sort(key=lambda g: (-g[0], g[2]))
+    grasps = tuple(
+        SearchGrasp(rank=k + 1, epsilon=e, force_closure=fc, candidate=c, snap_m=s, result=r)
+        for k, (e, fc, c, s, r) in enumerate(graded)
+    )
+    timing["quality"] = time.perf_counter() - t3
+    timing["total"] = time.perf_counter() - t0
+    regions = (
+        "; ".join(
+            [f"allowed: {' or '.join(r.describe() for r in allowed)}"] * bool(allowed)
+            + [f"forbidden: {', '.join(r.describe() for r in forbidden)}"] * bool(forbidden)
+        )
+        or "none given"
+    )
+    reason = "" if len(grasps) >= top else _no_grasp_reason(funnel, regions, mu_, top, len(grasps))
+    return SearchResult(
+        status=OK if grasps else NO_GRASP,
+        reason=reason,
+        hand=hand.name,
+        fingers=order_f,
+        object=shape.to_dict(),
+        mu=mu_,
+        mu_assumed=mu_assumed,
+        top=top,
+        seed=seed,
+        allowed=tuple(r.to_dict() for r in allowed),
+        forbidden=tuple(r.to_dict() for r in forbidden),
+        grasps=grasps,
+        funnel=funnel,
+        timing_s=timing,
+    )
