@@ -30,6 +30,7 @@ _LAZY = {
     "hand_names": "handplan.robot.hands",
     "Hand": "handplan.robot.hands",
     "plan": "handplan.run.planner",
+    "search": "handplan.run.search",
     "PlanResult": "handplan.results",
 }
 

@@ -60,6 +60,9 @@ MESH_SURFACE_SAMPLES = (
 EPSILON_DIRECTIONS = 256  # wrench directions of the ε estimate
 EPSILON_PYRAMID_EDGES = 6  # friction-pyramid edges per contact in the ε estimate
 NORMAL_SIDE_MIN = 1e-3  # n·(p − com)/|p − com| must exceed this (normals pointing away from the COM) [-]
+LINK_MARGIN_PER_TIP_RADIUS = (
+    1.0  # link axis points stay this many tip radii outside (links are ~tip-thick) [-]
+)
 SPREAD_SLACK_M = (
     0.01  # tips farther apart than the object's diameter plus tip spheres plus this are skipped [m]
 )
@@ -120,6 +123,7 @@ class Funnel:
         configurations: sampled hand configurations.
         placements: (configuration, orientation) pairs whose tips could fit around the object.
         touching: placements where every tip is within the snap tolerance of the surface.
+        links_outside: of those, no joint origin or link midpoint of the hand inside the object.
         clean_contacts: of those, contacts on faces (normal towards the tip or the pad), tips apart,
             normals away from the COM.
         in_regions: of those, every contact in an allowed region and none in a forbidden one.
@@ -128,6 +132,7 @@ class Funnel:
     configurations: int = 0
     placements: int = 0
     touching: int = 0
+    links_outside: int = 0
     clean_contacts: int = 0
     in_regions: int = 0
 
@@ -272,6 +277,14 @@ def generate_candidates(
     touching = np.flatnonzero(e.max(axis=1) <= snap_tol_m)
     funnel["touching"] = touching.size
     sample, R, p, x, e = sample[touching], R[touching], p[touching], x[touching], e[touching]
+    # A point of a link's axis inside the object, or closer to it than a link's half thickness (taken as
+    # the tip radius), is penetration; the exact check with the links' collision geometry comes later.
+    L = ws.p_BL.shape[1]
+    xl = np.einsum("mji,mlj->mli", R, ws.p_BL[sample] - p[:, None, :])  # (M, L, 3) in O
+    _, _, sd_l = surface.closest(xl.reshape(-1, 3))
+    outside = np.all(sd_l.reshape(-1, L) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)
+    funnel["links_outside"] = int(outside.sum())
+    sample, R, p, x, e = sample[outside], R[outside], p[outside], x[outside], e[outside]
     M = sample.size
 
     # Exact contacts and normals where the shape gives them (a mesh: the exact projection of the survivors).

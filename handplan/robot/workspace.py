@@ -46,6 +46,8 @@ class Workspace:
         q: (N, J) joint positions [rad or m].
         p_BT: (N, F, 3) tip-frame origins (fingertip sphere centres) in the base frame B [m].
         R_BT: (N, F, 3, 3) tip-frame orientations in B.
+        p_BL: (N, L, 3) points on the links' axes in B [m]: every joint origin and the midpoint of each
+            link between two joints (a point of a link's axis inside the object means penetration).
         seed: the random seed the samples were drawn with.
     """
 
@@ -55,6 +57,7 @@ class Workspace:
     q: Array
     p_BT: Array
     R_BT: Array
+    p_BL: Array
     seed: int
 
     def __len__(self) -> int:
@@ -125,10 +128,15 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
     pm = get_pinocchio_model(hand)
     cols = np.array([pm.idx_q[j] for j in hand.joint_names], dtype=int)
     frames = [pm.tip_frame_ids[f] for f in hand.fingers]
+    model = pm.model
+    joints = list(range(1, model.njoints))  # the root free-flyer (at B's origin) and every joint
+    parents = [int(model.parents[j]) for j in joints]
+    links = [(j, j) for j in joints] + [(j, pj) for j, pj in zip(joints, parents, strict=True) if pj > 0]
     p = np.empty((count, len(frames), 3))
     R = np.empty((count, len(frames), 3, 3))
+    J = np.empty((count, len(joints), 3))
     with pm._lock:
-        model, data = pm.model, pm.data
+        data = pm.data
         qv = pm.q_vector({}, np.eye(4))  # the free-flyer root at identity: poses come out in B
         for i in range(count):
             qv[cols] = q[i]
@@ -137,6 +145,11 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
                 X = pin.updateFramePlacement(model, data, fid)
                 p[i, k] = X.translation
                 R[i, k] = X.rotation
+            for k, j in enumerate(joints):
+                J[i, k] = data.oMi[j].translation
+    a = np.array([joints.index(x) for x, _ in links])
+    b = np.array([joints.index(y) for _, y in links])
+    p_BL = 0.5 * (J[:, a] + J[:, b])  # (N, L, 3): joint origins (a = b) and link midpoints
     return Workspace(
         hand=hand.name,
         joints=tuple(hand.joint_names),
@@ -144,5 +157,6 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
         q=_readonly(q),
         p_BT=_readonly(p),
         R_BT=_readonly(R),
+        p_BL=_readonly(p_BL),
         seed=seed,
     )

@@ -1,7 +1,8 @@
 """The ``handplan`` command.
 
-Exit codes: 0 the plan is ok; 3 a valid plan that failed (ik_failed, torque_exceeded,
-friction_infeasible); 2 invalid input (the message says what and why; never a traceback); 130 interrupted.
+Exit codes: 0 the plan is ok (a search found a grasp); 3 a valid plan that failed (ik_failed,
+torque_exceeded, friction_infeasible; a search that found no grasp); 2 invalid input (the message
+says what and why; never a traceback); 130 interrupted.
 Commands that need no Drake or Pinocchio (``attitude``, ``hands``, ``paper``) do not import them.
 """
 
@@ -186,6 +187,12 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_search(args: argparse.Namespace) -> int:
+    from handplan.run.search import run_search_cli
+
+    return run_search_cli(args)
+
+
 def _cmd_batch(args: argparse.Namespace) -> int:
     from handplan.run.batch import run_batch_cli
 
@@ -229,6 +236,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("result", help="result.json")
     s.add_argument("--html", help="write a static page instead of serving")
     s.set_defaults(func=_cmd_view)
+
+    s = sub.add_parser("search", help="find grasps: the planner chooses the contacts (a job without contacts)")
+    s.add_argument("job", help="search job (YAML): a plan job without contacts, plus fingers, allowed, forbidden")
+    s.add_argument("--out", required=True, help="output folder: grasps.jsonl, overview.html, grasp_NN/, search.json")
+    s.add_argument("--top", type=int, help="grasps to find (default: the job's search.top, else 5)")
+    s.add_argument("--seed", type=int, help="random seed (default: the job's search.seed, else 0)")
+    s.add_argument("--no-html", action="store_true", help="no pages: grasps.jsonl, result.json files, search.json")
+    s.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
+    s.set_defaults(func=_cmd_search)
 
     s = sub.add_parser("batch", help="plan many jobs; resumable; local processes or Dask")
     s.add_argument("jobs", help="a JSONL file (one job a line, with an id) or a folder of job files")

@@ -42,7 +42,10 @@ __all__ = [
     "SearchGrasp",
     "SearchResult",
     "default_fingers",
+    "read_grasps",
     "search",
+    "search_job",
+    "write_search_outputs",
 ]
 
 DEFAULT_MU = 0.5  # μ when none is given: rubber fingertips on common objects (as the planner's default) [-]
@@ -476,3 +479,216 @@ def search(
         funnel=funnel,
         timing_s=timing,
     )
+
+
+def search_job(job: Any, progress: Callable[[int, int], None] | None = None) -> SearchResult:
+    """Run a validated :class:`~handplan.run.search_jobs.SearchJob` (the function a batch calls).
+
+    The job's ``search`` settings (top, seed, configurations, orientations, max_plans) apply; its IK
+    restarts are :data:`DEFAULT_IK_RESTARTS` unless the job sets ``ik.restarts``.
+    """
+    from dataclasses import replace
+
+    from handplan.run.planner import resolve_job_hand
+
+    options = job.options if job.ik_restarts_given else replace(job.options, ik_restarts=DEFAULT_IK_RESTARTS)
+    s = dict(job.settings)
+    return search(
+        resolve_job_hand(job),
+        job.object,
+        fingers=job.fingers,
+        mu=job.mu,
+        allowed=job.allowed,
+        forbidden=job.forbidden,
+        top=s.get("top", DEFAULT_TOP),
+        seed=s.get("seed", 0),
+        options=options,
+        base_dir=job.base_dir,
+        configurations=s.get("configurations", DEFAULT_CONFIGURATIONS),
+        orientations=s.get("orientations", DEFAULT_ORIENTATIONS),
+        max_plans=s.get("max_plans"),
+        progress=progress,
+    )
+
+
+GRASP_DIR = "grasp_{:02d}"  # the folder of the k-th grasp's result.json, scene.html and report.html
+
+
+def _write_atomic(path: Any, text: str) -> None:
+    from pathlib import Path
+
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+
+
+def write_search_outputs(result: SearchResult, out_dir: Any, *, html_pages: bool = True) -> list[Any]:
+    """Write a search's files into ``out_dir`` and return their paths.
+
+    - ``grasps.jsonl``: one verified grasp per line, best first (:meth:`SearchGrasp.to_dict`);
+    - ``grasp_NN/result.json`` (and ``scene.html``, ``report.html``) for each grasp, NN its rank;
+    - ``overview.html``: the table of the grasps and a scene that steps through them;
+    - ``search.json``: the summary (:meth:`SearchResult.to_dict`), written last.
+
+    Folders ``grasp_NN`` left by an earlier run with more grasps are removed, so no stale page remains.
+
+    Raises:
+        JobError: ``out_dir`` is an existing file or cannot be written.
+    """
+    import json
+    import shutil
+    from pathlib import Path
+
+    from handplan.review.overview import write_overview
+    from handplan.review.report import write_outputs
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise JobError(f"--out {str(out)!r} is a file; give a folder for grasps.jsonl and the pages")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        stale = out / "search.json"
+        if stale.exists():
+            stale.unlink()  # a run that fails half-way leaves no summary of an earlier one
+        written: list[Path] = []
+        _write_atomic(
+            out / "grasps.jsonl",
+            "".join(json.dumps(g.to_dict(), allow_nan=False) + "\n" for g in result.grasps),
+        )
+        written.append(out / "grasps.jsonl")
+        for old in out.glob("grasp_[0-9][0-9]"):
+            if old.is_dir() and int(old.name[-2:]) > len(result.grasps):
+                shutil.rmtree(old)
+        rows, scenes, links = [], [], []
+        for g in result.grasps:
+            folder = out / GRASP_DIR.format(g.rank)
+            written += write_outputs(g.result, folder, html_pages=html_pages)
+            r, q = g.result, g.quality
+            rows.append(
+                {
+                    "rank": g.rank,
+                    "ε": g.epsilon,
+                    "force closure": "yes" if g.force_closure else "no",
+                    "max torque use": q["max_torque_use"],
+                    "max friction use": q["max_friction_use"],
+                    "cost [N²]": r.cost,
+                    "IK [ms]": r.ik.time_s * 1e3,
+                    "contacts (O) [mm]": "; ".join(
+                        f"{f} " + ",".join(f"{1e3 * x:.0f}" for x in p)
+                        for f, p in zip(r.fingers, r.contacts_O, strict=True)
+                    ),
+                }
+            )
+            if html_pages:
+                scenes.append(f"{folder.name}/scene.html")
+                links.append({"scene": f"{folder.name}/scene.html", "report": f"{folder.name}/report.html"})
+            else:
+                links.append({"result": f"{folder.name}/result.json"})
+        if html_pages:
+            funnel = ", ".join(f"{k} {v}" for k, v in result.funnel.items())
+            mu = f"{result.mu:g}" + (" (assumed: the job gives no friction)" if result.mu_assumed else "")
+            summary = [
+                ("status", result.status + (f" — {result.reason}" if result.reason else "")),
+                ("hand", f"{result.hand} ({', '.join(result.fingers)})"),
+                ("object", json.dumps(result.object)),
+                ("μ", mu),
+                ("allowed", json.dumps(list(result.allowed)) if result.allowed else "anywhere"),
+                ("forbidden", json.dumps(list(result.forbidden)) if result.forbidden else "nothing"),
+                ("found", f"{len(result.grasps)} of {result.top} (seed {result.seed})"),
+                ("candidates", funnel),
+                ("time", f"{result.timing_s.get('total', 0.0):.2f} s"),
+            ]
+            written.append(
+                write_overview(
+                    out / "overview.html",
+                    rows,
+                    title=f"handplan search: {result.hand}",
+                    summary=summary,
+                    scenes=scenes,
+                    links=links,
+                )
+            )
+        _write_atomic(out / "search.json", json.dumps(result.to_dict(), indent=2, allow_nan=False) + "\n")
+        written.append(out / "search.json")
+    except OSError as e:
+        raise JobError(f"cannot write the search's outputs into {str(out)!r}: {e}") from None
+    return written
+
+
+def read_grasps(path: Any) -> list[SearchGrasp]:
+    """Read a grasps.jsonl written by :func:`write_search_outputs`, best first."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError as e:
+        raise JobError(f"cannot read grasps file {str(path)!r}: {e}") from None
+    out = []
+    for k, line in enumerate(lines, 1):
+        if line.strip():
+            try:
+                out.append(SearchGrasp.from_dict(json.loads(line)))
+            except json.JSONDecodeError as e:
+                raise JobError(f"{path}:{k} is not valid JSON: {e}") from None
+    return out
+
+
+EXIT_OK, EXIT_INVALID, EXIT_NO_GRASP = 0, 2, 3  # as handplan.run.cli
+
+
+def _summary_lines(result: SearchResult) -> str:
+    lines = [
+        f"status: {result.status}" + (f" — {result.reason}" if result.reason else ""),
+        f"{len(result.grasps)} of {result.top} grasp(s), {result.hand} ({', '.join(result.fingers)}), "
+        f"μ = {result.mu:g}{' (assumed)' if result.mu_assumed else ''}, "
+        f"{result.timing_s.get('total', 0.0):.2f} s",
+    ]
+    for g in result.grasps:
+        q = g.quality
+        lines.append(
+            f"  #{g.rank}: ε = {g.epsilon:.4g}, max torque use {q['max_torque_use']:.0%}, "
+            f"cost {g.result.cost:.4g} N²"
+        )
+    return "\n".join(lines)
+
+
+def run_search_cli(args: Any) -> int:
+    """Run ``handplan search``: load the job, search with a progress bar on stderr, write the outputs.
+
+    ``args`` has ``job``, ``out``, ``top``, ``seed``, ``no_html`` and ``quiet`` (see ``handplan.run.cli``).
+    Returns 0 when a grasp was found, 3 when none was (the reason is printed and in search.json).
+    """
+    import sys
+    from pathlib import Path
+
+    from handplan.run.search_jobs import load_search_job
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise JobError(f"--out {str(out)!r} is a file; give a folder for grasps.jsonl and the pages")
+    job = load_search_job(args.job).with_settings(top=args.top, seed=args.seed)
+    top = int(job.settings.get("top", DEFAULT_TOP))
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=top, unit="grasp", desc="handplan search", file=sys.stderr, dynamic_ncols=True)
+
+    def progress(found: int, planned: int) -> None:
+        if bar is not None:
+            bar.update(found - bar.n)
+            bar.set_postfix_str(f"planned {planned}", refresh=True)
+
+    try:
+        result = search_job(job, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    written = write_search_outputs(result, out, html_pages=not args.no_html)
+    if not args.quiet:
+        print(_summary_lines(result))
+        print(f"wrote {len(written)} files in {out}/ (grasps.jsonl, overview.html, search.json)")
+    return EXIT_OK if result.ok else EXIT_NO_GRASP
