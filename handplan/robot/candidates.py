@@ -63,6 +63,7 @@ NORMAL_SIDE_MIN = 1e-3  # n·(p − com)/|p − com| must exceed this (normals p
 LINK_MARGIN_PER_TIP_RADIUS = (
     1.0  # link axis points stay this many tip radii outside (links are ~tip-thick) [-]
 )
+HULL_CONTACT_TOL_M = 1e-4  # a mesh contact this close to the mesh's convex hull is on it [m]
 SPREAD_SLACK_M = (
     0.01  # tips farther apart than the object's diameter plus tip spheres plus this are skipped [m]
 )
@@ -75,7 +76,8 @@ class SurfaceQuery:
     Boxes, spheres and cylinders are exact (the shape's own functions). A mesh uses a nearest-point index
     over ``MESH_SURFACE_SAMPLES`` surface samples and the tangent plane of the nearest one, which is exact
     on flat faces and within a fraction of a millimetre elsewhere; :meth:`exact` projects the few points
-    that matter with the mesh's exact closest-point search.
+    that matter with the mesh's exact closest-point search. :meth:`hull_distance` measures against the
+    mesh's convex hull, which is what the planner's collision check uses for a mesh.
     """
 
     def __init__(self, shape: Shape, seed: int = 0) -> None:
@@ -93,8 +95,22 @@ class SurfaceQuery:
             self._tree = cKDTree(self._samples)
             lo, hi = mesh.bounds
             self.center_O = 0.5 * (np.asarray(lo) + np.asarray(hi))
+            from scipy.spatial import ConvexHull
+
+            self._hull = ConvexHull(np.asarray(mesh.vertices)).equations  # (f, 4): a·x + b ≤ 0 inside
         else:
             self.center_O = np.zeros(3)
+            self._hull = None
+
+    def hull_distance(self, P: Array) -> Array:
+        """(k,) how far points P (k, 3) are outside the convex hull [m]: the largest facet-plane distance.
+
+        Exact inside (minus the distance to the nearest facet) and along facet normals outside; for the
+        convex primitives, the shape's own signed distance.
+        """
+        if self._hull is None:
+            return np.asarray(self.shape.signed_distance(P), dtype=float).reshape(-1)
+        return np.max(P @ self._hull[:, :3].T + self._hull[:, 3], axis=1)
 
     def closest(self, P: Array) -> tuple[Array, Array, Array]:
         """(S, n, sd) for points P (k, 3) in O: closest surface points, outward normals, signed distances [m]."""
@@ -125,7 +141,7 @@ class Funnel:
         touching: placements where every tip is within the snap tolerance of the surface.
         links_outside: of those, no joint origin or link midpoint of the hand inside the object.
         clean_contacts: of those, contacts on faces (normal towards the tip or the pad), tips apart,
-            normals away from the COM.
+            normals away from the COM, and (meshes) on the convex hull.
         in_regions: of those, every contact in an allowed region and none in a forbidden one.
     """
 
@@ -281,7 +297,10 @@ def generate_candidates(
     # the tip radius), is penetration; the exact check with the links' collision geometry comes later.
     L = ws.p_BL.shape[1]
     xl = np.einsum("mji,mlj->mli", R, ws.p_BL[sample] - p[:, None, :])  # (M, L, 3) in O
-    _, _, sd_l = surface.closest(xl.reshape(-1, 3))
+    # (a mesh is checked against its convex hull, as the planner's collision check does)
+    sd_l = (
+        surface.hull_distance(xl.reshape(-1, 3)) if surface.is_mesh else surface.closest(xl.reshape(-1, 3))[2]
+    )
     outside = np.all(sd_l.reshape(-1, L) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)
     funnel["links_outside"] = int(outside.sum())
     sample, R, p, x, e = sample[outside], R[outside], p[outside], x[outside], e[outside]
@@ -308,6 +327,8 @@ def generate_candidates(
     rel = S - np.asarray(shape.com_O)
     side = np.einsum("mni,mni->mn", rel, nrm) / np.maximum(np.linalg.norm(rel, axis=2), 1e-12)
     good &= np.all(side > NORMAL_SIDE_MIN, axis=1)
+    if surface.is_mesh:  # a contact in a concavity is inside the hull the planner keeps the hand out of
+        good &= np.all(surface.hull_distance(S.reshape(-1, 3)).reshape(M, n) >= -HULL_CONTACT_TOL_M, axis=1)
     funnel["clean_contacts"] = int(good.sum())
     if allowed or forbidden:
         good &= admissible(S.reshape(-1, 3), allowed, forbidden).reshape(M, n).all(axis=1)
