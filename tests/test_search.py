@@ -19,7 +19,7 @@ import trimesh
 
 from handplan.core.regions import admissible, region_from_dict, regions_from_list
 from handplan.errors import HandplanError, JobError, ObjectError
-from handplan.robot.hands import load_hand
+from handplan.robot.hands import hand_names, load_hand
 from handplan.run.search import NO_GRASP, read_grasps, search, search_job
 from handplan.run.search_jobs import load_search_job, search_job_from_dict
 
@@ -238,13 +238,29 @@ def test_an_unreachable_object_gives_the_no_grasp_answer_naming_reach():
     assert "reach" in r.reason
 
 
-def test_ur5_allegro_grasps_are_verified():
-    box = {"shape": "box", "size": [0.05, 0.10, 0.06], "mass": 0.15}
-    r = search("ur5_allegro", box, mu=MU, seed=0, configurations=8000, top=2)
+# each registered hand's example object (examples/jobs) and friction
+EXAMPLES = {
+    "allegro_right": ({"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}, 0.8),
+    "panda": ({"shape": "box", "size": [0.04, 0.04, 0.10], "mass": 0.3}, 0.8),
+    "trifinger": ({"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.05}, 1.0),
+    "ur5_allegro": ({"shape": "box", "size": [0.05, 0.10, 0.06], "mass": 0.15}, 0.8),
+}
+
+
+def test_every_registered_hand_has_an_example():
+    assert set(EXAMPLES) == set(hand_names())
+
+
+@pytest.mark.parametrize("hand", sorted(EXAMPLES))
+def test_every_hand_finds_verified_grasps_on_its_example_object(hand):
+    obj, mu = EXAMPLES[hand]
+    r = search(hand, obj, mu=mu, seed=0, configurations=10000, top=3)
     assert r.status == "ok", r.reason
-    assert len(r.grasps) == 2
+    assert len(r.grasps) == 3, r.reason
     for g in r.grasps:
-        verify(g.result, box["mass"], MU)
+        verify(g.result, obj["mass"], mu)
+        for p in g.result.contacts_O:
+            assert abs(_on_box(np.asarray(p), obj["size"])) < 1e-9
 
 
 # -------------------------------------------------------------------------------------------------- meshes

@@ -41,6 +41,7 @@ __all__ = [
     "CandidateSet",
     "Funnel",
     "SurfaceQuery",
+    "compose_q",
     "generate_candidates",
     "score_candidates",
 ]
@@ -52,7 +53,9 @@ FIT_ITERATIONS = 5  # Gauss–Newton steps of the object position fit
 FIT_DAMPING = 1e-3  # Levenberg damping of the position fit (keeps two-finger fits bounded) [-]
 FIT_MAX_STEP_M = 0.05  # largest position step of one Gauss–Newton iteration [m]
 CONTACT_NORMAL_MAX_RAD = math.radians(15.0)  # tip centre within this of the contact's normal line [rad]
-PAD_NORMAL_MAX_RAD = math.radians(20.0)  # a flat pad faces the surface within this [rad]
+PAD_NORMAL_MAX_RAD = math.radians(3.0)  # a flat pad faces the surface within this [rad]
+PAD_OFFSET_MAX_M = 1e-3  # ... and its contact lies this close to the pad's centre line [m]
+PAD_ALIGN_ITERATIONS = 2  # fit iterations that turn the object to face a flat pad (then position steps)
 TIP_CLEARANCE_M = 1e-3  # fingertip spheres of two contacts keep at least this gap [m]
 MESH_SURFACE_SAMPLES = (
     20000  # surface points of a mesh's nearest-point index (≈1 mm apart on a hand-sized object)
@@ -64,6 +67,7 @@ LINK_MARGIN_PER_TIP_RADIUS = (
     1.0  # link axis points stay this many tip radii outside (links are ~tip-thick) [-]
 )
 HULL_CONTACT_TOL_M = 1e-4  # a mesh contact this close to the mesh's convex hull is on it [m]
+COMBINED_POSES_PER_SAMPLES = 16  # independent fingers: one object pose per this many samples × orientations
 SPREAD_SLACK_M = (
     0.01  # tips farther apart than the object's diameter plus tip spheres plus this are skipped [m]
 )
@@ -163,7 +167,9 @@ class CandidateSet:
 
     Attributes:
         fingers: the fingers, in the hand's order (the second axis of the contact arrays).
-        sample: (M,) index of each candidate's configuration in the workspace.
+        sample: (M, F) for each candidate and each of the hand's fingers (``ws.fingers``), the workspace
+            sample its joints come from: one sample for all fingers of a hand whose fingers share joints
+            (a palm, an arm), one per finger for independent fingers (the TriFinger). See :func:`compose_q`.
         X_BO: (M, 4, 4) pose of the object frame O in the hand base B.
         p_OC: (M, n, 3) contact points on the surface, in O [m].
         n_O: (M, n, 3) outward unit normals at the contacts, in O.
@@ -181,6 +187,10 @@ class CandidateSet:
 
     def __len__(self) -> int:
         return int(self.sample.shape[0])
+
+    def q_dict(self, ws: Workspace, m: int) -> dict[str, float]:
+        """Joint name → position of candidate m's configuration."""
+        return {j: float(v) for j, v in zip(ws.joints, compose_q(ws, self.sample[m : m + 1])[0], strict=True)}
 
     def take(self, idx: NDArray[np.int64]) -> CandidateSet:
         """The candidates at ``idx``, in that order."""
@@ -216,6 +226,79 @@ def _pairwise_tip_distances(t: Array) -> Array:
     return np.linalg.norm(t[:, i] - t[:, j], axis=2)
 
 
+def compose_q(ws: Workspace, S: NDArray[np.int64]) -> Array:
+    """(M, J) joint positions of configurations composed per finger: joint j from sample S[m, owner(j)].
+
+    Joints no single finger owns (palm, arm) come from the first finger's sample.
+    """
+    owner = np.where(ws.joint_owner >= 0, ws.joint_owner, 0)
+    return np.asarray(ws.q)[S[:, owner], np.arange(len(ws.joints))]
+
+
+def _compose_links(ws: Workspace, S: NDArray[np.int64]) -> Array:
+    """(M, L, 3) link points of composed configurations (see :func:`compose_q`)."""
+    owner = np.where(ws.link_owner >= 0, ws.link_owner, 0)
+    return np.asarray(ws.p_BL)[S[:, owner], np.arange(ws.p_BL.shape[1])]
+
+
+def _aligned_proposals(
+    ws: Workspace, cols: NDArray[np.int64], reach_m: float, r: float, k: int
+) -> NDArray[np.int64]:
+    """(M, F) one sample for every finger: the sampled configurations whose tips could surround the object."""
+    T = np.asarray(ws.p_BT[:, cols])
+    d = _pairwise_tip_distances(T)
+    fit = (d.max(axis=1) <= 2.0 * reach_m + SPREAD_SLACK_M) & (d.min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M)
+    keep = np.repeat(np.flatnonzero(fit), k)
+    return np.repeat(keep[:, None], len(ws.fingers), axis=1)
+
+
+def _combined_proposals(
+    ws: Workspace,
+    cols: NDArray[np.int64],
+    surface: SurfaceQuery,
+    r: float,
+    reach_m: float,
+    snap_tol_m: float,
+    rng: np.random.Generator,
+    count: int,
+    R: Array,
+    centres: Array,
+) -> tuple[NDArray[np.int64], Array, Array]:
+    """Independent fingers: object poses first, then for each finger a sample whose tip touches the object.
+
+    ``centres`` (count, 3) and ``R`` (count, 3, 3) place the object in B; each finger's tip cloud is searched
+    (a k-d tree) for samples whose tip centre is within ``snap_tol_m`` of one tip radius outside the surface,
+    and one of them is drawn at random. Returns the (M, F) samples and the kept poses' R and centres.
+    """
+    from scipy.spatial import cKDTree
+
+    F = len(ws.fingers)
+    chosen = np.zeros((count, F), dtype=np.int64)
+    ok = np.ones(count, dtype=bool)
+    for c in cols:
+        tips = np.asarray(ws.p_BT[:, c])
+        hits = cKDTree(tips).query_ball_point(centres, reach_m + snap_tol_m)
+        lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=count)
+        owner = np.repeat(np.arange(count), lens)
+        idx = np.fromiter((i for h in hits for i in h), dtype=np.int64, count=int(lens.sum()))
+        x = np.einsum("mji,mj->mi", R[owner], tips[idx] - centres[owner])  # tips in O
+        _, _, sd = surface.closest(x)
+        touch = np.abs(sd - r) <= snap_tol_m
+        owner, idx = owner[touch], idx[touch]
+        key = rng.random(owner.size)  # one touching sample per pose, drawn at random
+        order = np.lexsort((key, owner))
+        first = np.unique(owner[order], return_index=True)
+        has = np.zeros(count, dtype=bool)
+        has[first[0]] = True
+        chosen[first[0], c] = idx[order][first[1]]
+        ok &= has
+    for c in range(F):  # fingers not in the grasp take the first grasping finger's sample
+        if c not in cols:
+            chosen[:, c] = chosen[:, cols[0]]
+    keep = np.flatnonzero(ok)
+    return chosen[keep], R[keep], centres[keep]
+
+
 def generate_candidates(
     ws: Workspace,
     hand: Hand,
@@ -232,6 +315,10 @@ def generate_candidates(
     surface: SurfaceQuery | None = None,
 ) -> CandidateSet:
     """Contact sets the sampled configurations nearly touch, placed and snapped onto the object.
+
+    A hand whose fingers share joints (a palm, an arm) uses each sampled configuration as a whole, with
+    ``orientations`` random object orientations each; a fixed-base hand with independent fingers combines
+    fingers from different samples around ``len(ws) · orientations / 4`` random object poses instead.
 
     Args:
         ws: sampled configurations of ``hand``.
@@ -252,35 +339,55 @@ def generate_candidates(
     """
     surface = surface or SurfaceQuery(shape)
     r = float(hand.tip_radius)
-    cols = np.array([ws.fingers.index(f) for f in fingers], dtype=int)
-    T = np.asarray(ws.p_BT[:, cols])  # (N, n, 3) tip centres in B
-    N, n = T.shape[0], T.shape[1]
-    funnel = {"configurations": N}
-
-    # Tips that cannot all touch one object of this size (too far apart) or overlap are skipped.
-    d = _pairwise_tip_distances(T)
-    diameter = 2.0 * (float(shape.bounding_radius) + float(np.linalg.norm(surface.center_O))) + 2.0 * r
-    fit = (d.max(axis=1) <= diameter + SPREAD_SLACK_M) & (d.min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M)
-    keep = np.flatnonzero(fit)
-    k = 1 if R_BO_fixed is not None else int(orientations)
-    sample = np.repeat(keep, k)
-    M = sample.size
-    funnel["placements"] = M
-    if R_BO_fixed is not None:
-        R = np.broadcast_to(np.asarray(R_BO_fixed, dtype=float), (M, 3, 3)).copy()
-    else:
-        R = _random_rotations(rng, M)
-    t = T[sample]  # (M, n, 3)
+    cols = np.array([ws.fingers.index(f) for f in fingers], dtype=np.int64)
+    n = cols.size
+    funnel = {"configurations": len(ws)}
+    reach = float(shape.bounding_radius) + float(np.linalg.norm(surface.center_O)) + r  # tip centre to O [m]
     c_O = surface.center_O
-    if p_BO_fixed is not None:
-        p = np.broadcast_to(np.asarray(p_BO_fixed, dtype=float), (M, 3)).copy()
+    independent = not hand.floating and bool(np.all(ws.joint_owner >= 0)) and not hand.shared_joints(fingers)
+    k = 1 if R_BO_fixed is not None else int(orientations)
+    if independent:
+        count = max(1, len(ws) * k // COMBINED_POSES_PER_SAMPLES)
+        R = _random_rotations(rng, count) if R_BO_fixed is None else np.tile(R_BO_fixed, (count, 1, 1))
+        if p_BO_fixed is not None:
+            centres = np.tile(np.asarray(p_BO_fixed, dtype=float), (count, 1))
+        else:  # object centres where every finger reaches: among the grasping fingers' tip clouds
+            tips = np.asarray(ws.p_BT[:, cols]).reshape(-1, 3)
+            centres = tips[rng.integers(0, len(tips), count)] + rng.uniform(-reach, reach, (count, 3))
+        centres = centres - np.einsum("mij,j->mi", R, c_O)
+        S, R, p = _combined_proposals(ws, cols, surface, r, reach, snap_tol_m, rng, count, R, centres)
     else:
-        p = t.mean(axis=1) - np.einsum("mij,j->mi", R, c_O)  # the object's centre at the tips' centroid
-        for _ in range(FIT_ITERATIONS):
+        S = _aligned_proposals(ws, cols, reach, r, k)
+        M = S.shape[0]
+        R = _random_rotations(rng, M) if R_BO_fixed is None else np.tile(R_BO_fixed, (M, 1, 1))
+        t = np.asarray(ws.p_BT)[S[:, cols], cols]
+        p = (
+            np.tile(np.asarray(p_BO_fixed, dtype=float), (M, 1))
+            if p_BO_fixed is not None
+            else t.mean(axis=1) - np.einsum("mij,j->mi", R, c_O)  # the object's centre among the tips
+        )
+    M = S.shape[0]
+    funnel["placements"] = M
+    t = np.asarray(ws.p_BT)[S[:, cols], cols]  # (M, n, 3) tip centres in B
+    pads = [(fingers.index(f), ws.fingers.index(f)) for f in fingers if f in hand.pad_normals]
+    a_B = {
+        i: np.einsum("mij,j->mi", np.asarray(ws.R_BT)[S[:, c], c], hand.pad_normals[fingers[i]])
+        for i, c in pads
+    }
+    if p_BO_fixed is None:
+        for it in range(FIT_ITERATIONS):
             x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # tips in O
             _, nrm, sd = surface.closest(x.reshape(-1, 3))
             e = sd.reshape(M, n) - r  # (M, n) how far each tip is from touching
             nB = np.einsum("mij,mnj->mni", R, nrm.reshape(M, n, 3))  # normals in B
+            if pads and it < PAD_ALIGN_ITERATIONS:
+                # turn the object about the tips' centroid so the first pad's surface normal faces the pad
+                i0, _ = pads[0]
+                dR = _rotations_taking(nB[:, i0], -a_B[i0])
+                c = t.mean(axis=1)
+                R = dR @ R
+                p = np.einsum("mij,mj->mi", dR, p - c) + c
+                continue
             # residual e_i(p) with ∂e_i/∂p = −n_B,i: solve (JᵀJ + λI) Δ = −Jᵀe with J = −n_B
             A = np.einsum("mni,mnj->mij", nB, nB) + FIT_DAMPING * np.eye(3)
             step = np.linalg.solve(A, np.einsum("mni,mn->mi", nB, e)[..., None])[..., 0]
@@ -290,48 +397,48 @@ def generate_candidates(
     x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # (M, n, 3) tips in O
     _, _, sd = surface.closest(x.reshape(-1, 3))
     e = np.abs(sd.reshape(M, n) - r)
-    touching = np.flatnonzero(e.max(axis=1) <= snap_tol_m)
-    funnel["touching"] = touching.size
-    sample, R, p, x, e = sample[touching], R[touching], p[touching], x[touching], e[touching]
+    keep = e.max(axis=1) <= snap_tol_m
+    funnel["touching"] = int(keep.sum())
     # A point of a link's axis inside the object, or closer to it than a link's half thickness (taken as
     # the tip radius), is penetration; the exact check with the links' collision geometry comes later.
-    L = ws.p_BL.shape[1]
-    xl = np.einsum("mji,mlj->mli", R, ws.p_BL[sample] - p[:, None, :])  # (M, L, 3) in O
-    # (a mesh is checked against its convex hull, as the planner's collision check does)
-    sd_l = (
-        surface.hull_distance(xl.reshape(-1, 3)) if surface.is_mesh else surface.closest(xl.reshape(-1, 3))[2]
-    )
-    outside = np.all(sd_l.reshape(-1, L) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)
-    funnel["links_outside"] = int(outside.sum())
-    sample, R, p, x, e = sample[outside], R[outside], p[outside], x[outside], e[outside]
-    M = sample.size
+    # (A mesh is checked against its convex hull, as the planner's collision check does.)
+    idx = np.flatnonzero(keep)
+    xl = np.einsum("mji,mlj->mli", R[idx], _compose_links(ws, S[idx]) - p[idx, None, :])  # (M', L, 3) in O
+    flat = xl.reshape(-1, 3)
+    sd_l = surface.hull_distance(flat) if surface.is_mesh else surface.closest(flat)[2]
+    keep[idx] = np.all(sd_l.reshape(idx.size, ws.p_BL.shape[1]) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)
+    funnel["links_outside"] = int(keep.sum())
+    idx = np.flatnonzero(keep)
+    S, R, p, x, e = S[idx], R[idx], p[idx], x[idx], e[idx]
+    a_B = {i: a[idx] for i, a in a_B.items()}
+    M = idx.size
 
     # Exact contacts and normals where the shape gives them (a mesh: the exact projection of the survivors).
-    S, nrm, _ = surface.exact(x.reshape(-1, 3))
-    S, nrm = S.reshape(M, n, 3), nrm.reshape(M, n, 3)
+    C, nrm, _ = surface.exact(x.reshape(-1, 3))
+    C, nrm = C.reshape(M, n, 3), nrm.reshape(M, n, 3)
     good = np.ones(M, dtype=bool)
     if r > 0.0:
-        u = x - S
-        u_len = np.linalg.norm(u, axis=2)
-        cos = np.einsum("mni,mni->mn", u, nrm) / np.maximum(u_len, 1e-12)
+        u = x - C
+        cos = np.einsum("mni,mni->mn", u, nrm) / np.maximum(np.linalg.norm(u, axis=2), 1e-12)
         good &= np.all(cos >= math.cos(CONTACT_NORMAL_MAX_RAD), axis=1)
-    pads = [f for f in fingers if f in hand.pad_normals]
-    for f in pads:
-        i = fingers.index(f)
-        a_B = np.einsum("mij,j->mi", ws.R_BT[sample, ws.fingers.index(f)], hand.pad_normals[f])
-        a_O = np.einsum("mji,mj->mi", R, a_B)
+    for i, _ in pads:  # a flat pad faces its contact, centred on it
+        a_O = np.einsum("mji,mj->mi", R, a_B[i])
         good &= np.einsum("mi,mi->m", a_O, -nrm[:, i]) >= math.cos(PAD_NORMAL_MAX_RAD)
-    targets = S + r * nrm
+        off = x[:, i] - C[:, i]
+        good &= (
+            np.linalg.norm(off - np.einsum("mi,mi->m", off, a_O)[:, None] * a_O, axis=1) <= PAD_OFFSET_MAX_M
+        )
+    targets = C + r * nrm
     if n > 1:
         good &= _pairwise_tip_distances(targets).min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M
-    rel = S - np.asarray(shape.com_O)
+    rel = C - np.asarray(shape.com_O)
     side = np.einsum("mni,mni->mn", rel, nrm) / np.maximum(np.linalg.norm(rel, axis=2), 1e-12)
     good &= np.all(side > NORMAL_SIDE_MIN, axis=1)
     if surface.is_mesh:  # a contact in a concavity is inside the hull the planner keeps the hand out of
-        good &= np.all(surface.hull_distance(S.reshape(-1, 3)).reshape(M, n) >= -HULL_CONTACT_TOL_M, axis=1)
+        good &= np.all(surface.hull_distance(C.reshape(-1, 3)).reshape(M, n) >= -HULL_CONTACT_TOL_M, axis=1)
     funnel["clean_contacts"] = int(good.sum())
     if allowed or forbidden:
-        good &= admissible(S.reshape(-1, 3), allowed, forbidden).reshape(M, n).all(axis=1)
+        good &= admissible(C.reshape(-1, 3), allowed, forbidden).reshape(M, n).all(axis=1)
     funnel["in_regions"] = int(good.sum())
     idx = np.flatnonzero(good)
     X = np.tile(np.eye(4), (idx.size, 1, 1))
@@ -339,13 +446,30 @@ def generate_candidates(
     X[:, :3, 3] = p[idx]
     return CandidateSet(
         fingers=tuple(fingers),
-        sample=sample[idx].astype(np.int64),
+        sample=S[idx].astype(np.int64),
         X_BO=X,
-        p_OC=S[idx],
+        p_OC=C[idx],
         n_O=nrm[idx],
         snap_m=e[idx].max(axis=1) if idx.size else np.zeros(0),
         funnel=Funnel(**funnel),
     )
+
+
+def _rotations_taking(a: Array, b: Array) -> Array:
+    """(M, 3, 3) the smallest rotations taking unit vectors a (M, 3) to b (M, 3) (antipodes: about a ⟂ axis)."""
+    v = np.cross(a, b)
+    c = np.einsum("mi,mi->m", a, b)
+    K = np.zeros((len(a), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    K -= np.transpose(K, (0, 2, 1))
+    scale = 1.0 / np.maximum(1.0 + c, 1e-9)
+    out = np.eye(3) + K + np.einsum("mij,mjk->mik", K, K) * scale[:, None, None]
+    flip = c < -1.0 + 1e-9
+    if np.any(flip):  # opposite vectors: a half turn about an axis perpendicular to a
+        ax = np.cross(a[flip], np.where(np.abs(a[flip, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]]))
+        ax /= np.linalg.norm(ax, axis=1, keepdims=True)
+        out[flip] = 2.0 * np.einsum("mi,mj->mij", ax, ax) - np.eye(3)
+    return out
 
 
 @dataclass(frozen=True)
@@ -445,7 +569,7 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
             )
         try:
             for m in range(len(cands)):
-                q = model.q_full(ws.q_dict(int(cands.sample[m])), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
+                q = model.q_full(cands.q_dict(ws, m), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
                 out[m] = model.min_hand_object_distance(q)
         finally:
             if fid is not None:

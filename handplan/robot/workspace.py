@@ -48,6 +48,9 @@ class Workspace:
         R_BT: (N, F, 3, 3) tip-frame orientations in B.
         p_BL: (N, L, 3) points on the links' axes in B [m]: every joint origin and the midpoint of each
             link between two joints (a point of a link's axis inside the object means penetration).
+        joint_owner: (J,) the index in ``fingers`` of the one finger whose chain holds each joint, −1 for
+            a joint no finger or several fingers hold (an arm, the palm).
+        link_owner: (L,) the same for the points of ``p_BL`` (the finger whose joint moves the point).
         seed: the random seed the samples were drawn with.
     """
 
@@ -58,6 +61,8 @@ class Workspace:
     p_BT: Array
     R_BT: Array
     p_BL: Array
+    joint_owner: NDArray[np.int64]
+    link_owner: NDArray[np.int64]
     seed: int
 
     def __len__(self) -> int:
@@ -131,7 +136,12 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
     model = pm.model
     joints = list(range(1, model.njoints))  # the root free-flyer (at B's origin) and every joint
     parents = [int(model.parents[j]) for j in joints]
-    links = [(j, j) for j in joints] + [(j, pj) for j, pj in zip(joints, parents, strict=True) if pj > 0]
+    # Joint origins and the midpoints of links between two joints; the root's origin and the segments to it
+    # only for a floating hand (a fixed base's root frame is a mount point, e.g. the TriFinger arena centre).
+    root = 1  # Pinocchio's id of the added free-flyer
+    links = [(j, j) for j in joints if hand.floating or j != root] + [
+        (j, pj) for j, pj in zip(joints, parents, strict=True) if pj > root or (hand.floating and pj == root)
+    ]
     p = np.empty((count, len(frames), 3))
     R = np.empty((count, len(frames), 3, 3))
     J = np.empty((count, len(joints), 3))
@@ -147,9 +157,26 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
                 R[i, k] = X.rotation
             for k, j in enumerate(joints):
                 J[i, k] = data.oMi[j].translation
+    holders: dict[str, list[int]] = {}
+    for k, f in enumerate(hand.fingers):
+        for name in hand.finger_joints[f]:
+            holders.setdefault(name, []).append(k)
+    joint_owner = np.array(
+        [h[0] if len(h := holders.get(name, [])) == 1 else -1 for name in hand.joint_names]
+    )
+    owner_of = {jid: -1 for jid in joints}  # Pinocchio joint id -> finger index
+    for jid in joints:
+        name = model.names[jid]
+        if name in pm.idx_q:
+            owner_of[jid] = int(joint_owner[hand.joint_names.index(name)])
+    link_owner = np.array([owner_of[x] for x, _ in links], dtype=np.int64)
     a = np.array([joints.index(x) for x, _ in links])
     b = np.array([joints.index(y) for _, y in links])
     p_BL = 0.5 * (J[:, a] + J[:, b])  # (N, L, 3): joint origins (a = b) and link midpoints
+    # and the middle of each distal link, between its joint and the tip centre
+    distal = [joints.index(int(model.frames[pm.tip_frame_ids[f]].parentJoint)) for f in hand.fingers]
+    p_BL = np.concatenate([p_BL, 0.5 * (J[:, distal] + p)], axis=1)
+    link_owner = np.concatenate([link_owner, np.arange(len(hand.fingers))])
     return Workspace(
         hand=hand.name,
         joints=tuple(hand.joint_names),
@@ -158,5 +185,7 @@ def _sample(hand: Hand, count: int, seed: int) -> Workspace:
         p_BT=_readonly(p),
         R_BT=_readonly(R),
         p_BL=_readonly(p_BL),
+        joint_owner=joint_owner.astype(np.int64),
+        link_owner=link_owner,
         seed=seed,
     )

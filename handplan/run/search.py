@@ -410,6 +410,12 @@ def search(
     for rank_i, i in enumerate(order):
         if len(verified) >= top or counts["planned"] >= budget:
             break
+        if any(
+            np.linalg.norm(cands.p_OC[i] - np.asarray(r.contacts_O), axis=1).max() < DIVERSITY_CONTACT_M
+            for _, _, r in verified
+        ):  # the planner would find the same configuration for these contacts again
+            counts["near_duplicate"] = counts.get("near_duplicate", 0) + 1
+            continue
         one = cands.take(np.array([i]))
         if options.collision:
             tc = time.perf_counter()
