@@ -20,6 +20,7 @@ import trimesh
 from handplan.core.regions import admissible, region_from_dict, regions_from_list
 from handplan.errors import HandplanError, JobError, ObjectError
 from handplan.robot.hands import hand_names, load_hand
+from handplan.run.jobs import PlanOptions
 from handplan.run.search import NO_GRASP, read_grasps, search, search_job
 from handplan.run.search_jobs import load_search_job, search_job_from_dict
 
@@ -231,11 +232,27 @@ def test_regions_that_exclude_every_point_give_the_no_grasp_answer(allowed, forb
     assert r.funnel["in_regions"] == 0 and r.funnel["clean_contacts"] > 0
 
 
-def test_an_unreachable_object_gives_the_no_grasp_answer_naming_reach():
-    huge = {"shape": "box", "size": [0.6, 0.6, 0.6], "mass": 0.2}
-    r = search("allegro_right", huge, mu=MU, **SMALL)
+def test_an_object_out_of_reach_gives_the_no_grasp_answer_naming_reach():
+    """The TriFinger's object fixed 2 m above its arena: no finger reaches it."""
+    r = search(
+        "trifinger",
+        EXAMPLES["trifinger"][0],
+        mu=1.0,
+        options=PlanOptions(object_position=(0.0, 0.0, 2.0)),
+        **SMALL,
+    )
     assert r.status == NO_GRASP
-    assert "reach" in r.reason
+    assert "reach" in r.reason and r.funnel["touching"] == 0
+
+
+def test_a_fixed_object_position_is_kept():
+    where = (0.0, 0.0, 0.1)
+    obj, mu = EXAMPLES["trifinger"]
+    r = search("trifinger", obj, mu=mu, options=PlanOptions(object_position=where, ik_restarts=2), **SMALL)
+    assert r.status == "ok", r.reason
+    for g in r.grasps:
+        verify(g.result, obj["mass"], mu)
+        assert np.allclose(np.asarray(g.result.X_WO)[:3, 3], where, atol=1e-6)
 
 
 # each registered hand's example object (examples/jobs) and friction

@@ -49,6 +49,9 @@ __all__ = [
 Array = NDArray[np.float64]
 
 DEFAULT_SNAP_TOL_M = 0.004  # a tip may be this far from touching the surface; IK closes the gap [m]
+FIT_JITTER = (
+    0.3  # the fit starts from the tips' centroid moved by up to this fraction of the object's reach [-]
+)
 FIT_ITERATIONS = 5  # Gauss–Newton steps of the object position fit
 FIT_DAMPING = 1e-3  # Levenberg damping of the position fit (keeps two-finger fits bounded) [-]
 FIT_MAX_STEP_M = 0.05  # largest position step of one Gauss–Newton iteration [m]
@@ -67,6 +70,7 @@ LINK_MARGIN_PER_TIP_RADIUS = (
     1.0  # link axis points stay this many tip radii outside (links are ~tip-thick) [-]
 )
 HULL_CONTACT_TOL_M = 1e-4  # a mesh contact this close to the mesh's convex hull is on it [m]
+COMBINED_TRIES = 24  # samples tested per finger and pose (≈15 % of a ball's tips touch a hand-sized box)
 COMBINED_POSES_PER_SAMPLES = 16  # independent fingers: one object pose per this many samples × orientations
 SPREAD_SLACK_M = (
     0.01  # tips farther apart than the object's diameter plus tip spheres plus this are skipped [m]
@@ -124,6 +128,12 @@ class SurfaceQuery:
         n = self._normals[idx]
         sd = np.einsum("ki,ki->k", P - self._samples[idx], n)
         return P - sd[:, None] * n, n, sd
+
+    def distance(self, P: Array) -> Array:
+        """(k,) signed distances [m] of points P (k, 3) in O (a mesh: to the nearest sample's tangent plane)."""
+        if self._tree is None:
+            return np.asarray(self.shape.signed_distance(P), dtype=float).reshape(-1)
+        return self.closest(P)[2]
 
     def exact(self, P: Array) -> tuple[Array, Array, Array]:
         """(S, n, sd) by the shape's exact queries (the normal is the one at the projected point S)."""
@@ -220,6 +230,13 @@ def _random_rotations(rng: np.random.Generator, k: int) -> Array:
     )
 
 
+def _in_ball(rng: np.random.Generator, k: int, radius: float) -> Array:
+    """(k, 3) points uniform in a ball of ``radius`` [m] about the origin."""
+    v = rng.normal(size=(k, 3))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    return v * (radius * rng.random((k, 1)) ** (1.0 / 3.0))
+
+
 def _pairwise_tip_distances(t: Array) -> Array:
     """(M, n(n−1)/2) distances between the tip centres (M, n, 3)."""
     i, j = np.triu_indices(t.shape[1], k=1)
@@ -241,14 +258,28 @@ def _compose_links(ws: Workspace, S: NDArray[np.int64]) -> Array:
     return np.asarray(ws.p_BL)[S[:, owner], np.arange(ws.p_BL.shape[1])]
 
 
+_TREES: dict[tuple[int, int], tuple[Workspace, Any]] = {}
+
+
+def _tip_tree(ws: Workspace, col: int) -> Any:
+    """A k-d tree of finger ``col``'s tip centres in B (built once per workspace)."""
+    from scipy.spatial import cKDTree
+
+    entry = _TREES.get((id(ws), col))
+    if entry is None or entry[0] is not ws:
+        entry = (ws, cKDTree(np.asarray(ws.p_BT[:, col])))
+        _TREES[(id(ws), col)] = entry
+    return entry[1]
+
+
 def _aligned_proposals(
-    ws: Workspace, cols: NDArray[np.int64], reach_m: float, r: float, k: int
+    ws: Workspace, cols: NDArray[np.int64], reach_m: float, r: float, k: int, rows: tuple[int, int]
 ) -> NDArray[np.int64]:
-    """(M, F) one sample for every finger: the sampled configurations whose tips could surround the object."""
-    T = np.asarray(ws.p_BT[:, cols])
+    """(M, F) one sample for every finger, ``k`` times each: the samples of ``rows`` whose tips could surround it."""
+    T = np.asarray(ws.p_BT[rows[0] : rows[1], cols])
     d = _pairwise_tip_distances(T)
     fit = (d.max(axis=1) <= 2.0 * reach_m + SPREAD_SLACK_M) & (d.min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M)
-    keep = np.repeat(np.flatnonzero(fit), k)
+    keep = np.repeat(rows[0] + np.flatnonzero(fit), k)
     return np.repeat(keep[:, None], len(ws.fingers), axis=1)
 
 
@@ -268,29 +299,34 @@ def _combined_proposals(
 
     ``centres`` (count, 3) and ``R`` (count, 3, 3) place the object in B; each finger's tip cloud is searched
     (a k-d tree) for samples whose tip centre is within ``snap_tol_m`` of one tip radius outside the surface,
-    and one of them is drawn at random. Returns the (M, F) samples and the kept poses' R and centres.
+    and one of them is drawn at random (among COMBINED_TRIES random samples in the ball about the pose).
+    Returns the (M, F) samples and the kept poses' R and centres.
     """
-    from scipy.spatial import cKDTree
-
     F = len(ws.fingers)
     chosen = np.zeros((count, F), dtype=np.int64)
     ok = np.ones(count, dtype=bool)
     for c in cols:
         tips = np.asarray(ws.p_BT[:, c])
-        hits = cKDTree(tips).query_ball_point(centres, reach_m + snap_tol_m)
+        hits = _tip_tree(ws, int(c)).query_ball_point(centres, reach_m + snap_tol_m)
         lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=count)
+        if not lens.sum():
+            return np.zeros((0, F), dtype=np.int64), R[:0], centres[:0]
         owner = np.repeat(np.arange(count), lens)
-        idx = np.fromiter((i for h in hits for i in h), dtype=np.int64, count=int(lens.sum()))
-        x = np.einsum("mji,mj->mi", R[owner], tips[idx] - centres[owner])  # tips in O
-        _, _, sd = surface.closest(x)
-        touch = np.abs(sd - r) <= snap_tol_m
-        owner, idx = owner[touch], idx[touch]
-        key = rng.random(owner.size)  # one touching sample per pose, drawn at random
+        idx = np.concatenate([np.asarray(h, dtype=np.int64) for h in hits if h])
+        # at most COMBINED_TRIES random samples in each pose's ball are tested for touching
+        key = rng.random(owner.size)
         order = np.lexsort((key, owner))
-        first = np.unique(owner[order], return_index=True)
+        owner, idx = owner[order], idx[order]
+        start = np.repeat(np.cumsum(lens) - lens, lens)
+        tried = np.arange(owner.size) - start < COMBINED_TRIES
+        owner, idx = owner[tried], idx[tried]
+        x = np.einsum("mji,mj->mi", R[owner], tips[idx] - centres[owner])  # tips in O
+        touch = np.abs(surface.distance(x) - r) <= snap_tol_m
+        owner, idx = owner[touch], idx[touch]
+        first = np.unique(owner, return_index=True)  # the first touching one (a random draw) per pose
         has = np.zeros(count, dtype=bool)
         has[first[0]] = True
-        chosen[first[0], c] = idx[order][first[1]]
+        chosen[first[0], c] = idx[first[1]]
         ok &= has
     for c in range(F):  # fingers not in the grasp take the first grasping finger's sample
         if c not in cols:
@@ -313,6 +349,7 @@ def generate_candidates(
     forbidden: tuple[Region, ...] = (),
     snap_tol_m: float = DEFAULT_SNAP_TOL_M,
     surface: SurfaceQuery | None = None,
+    rows: tuple[int, int] | None = None,
 ) -> CandidateSet:
     """Contact sets the sampled configurations nearly touch, placed and snapped onto the object.
 
@@ -333,21 +370,25 @@ def generate_candidates(
         forbidden: regions no contact may lie in.
         snap_tol_m: the farthest a tip may be from touching [m].
         surface: a prepared :class:`SurfaceQuery` of ``shape`` (built here when None).
+        rows: the workspace samples (first, stop) to use (default all): a search goes through them in
+            chunks. Independent fingers draw ``(stop − first) · orientations / COMBINED_POSES_PER_SAMPLES``
+            object poses and combine tips from all samples.
 
     Returns:
         A :class:`CandidateSet` (possibly empty) with its :class:`Funnel`.
     """
     surface = surface or SurfaceQuery(shape)
+    rows = (0, len(ws)) if rows is None else (int(rows[0]), int(min(rows[1], len(ws))))
     r = float(hand.tip_radius)
     cols = np.array([ws.fingers.index(f) for f in fingers], dtype=np.int64)
     n = cols.size
-    funnel = {"configurations": len(ws)}
+    funnel = {"configurations": rows[1] - rows[0]}
     reach = float(shape.bounding_radius) + float(np.linalg.norm(surface.center_O)) + r  # tip centre to O [m]
     c_O = surface.center_O
     independent = not hand.floating and bool(np.all(ws.joint_owner >= 0)) and not hand.shared_joints(fingers)
     k = 1 if R_BO_fixed is not None else int(orientations)
     if independent:
-        count = max(1, len(ws) * k // COMBINED_POSES_PER_SAMPLES)
+        count = max(1, (rows[1] - rows[0]) * k // COMBINED_POSES_PER_SAMPLES)
         R = _random_rotations(rng, count) if R_BO_fixed is None else np.tile(R_BO_fixed, (count, 1, 1))
         if p_BO_fixed is not None:
             centres = np.tile(np.asarray(p_BO_fixed, dtype=float), (count, 1))
@@ -357,14 +398,15 @@ def generate_candidates(
         centres = centres - np.einsum("mij,j->mi", R, c_O)
         S, R, p = _combined_proposals(ws, cols, surface, r, reach, snap_tol_m, rng, count, R, centres)
     else:
-        S = _aligned_proposals(ws, cols, reach, r, k)
+        S = _aligned_proposals(ws, cols, reach, r, k, rows)
         M = S.shape[0]
         R = _random_rotations(rng, M) if R_BO_fixed is None else np.tile(R_BO_fixed, (M, 1, 1))
         t = np.asarray(ws.p_BT)[S[:, cols], cols]
         p = (
             np.tile(np.asarray(p_BO_fixed, dtype=float), (M, 1))
             if p_BO_fixed is not None
-            else t.mean(axis=1) - np.einsum("mij,j->mi", R, c_O)  # the object's centre among the tips
+            # the object's centre among the tips, shifted at random so contacts spread over the faces
+            else t.mean(axis=1) - np.einsum("mij,j->mi", R, c_O) + _in_ball(rng, M, FIT_JITTER * reach)
         )
     M = S.shape[0]
     funnel["placements"] = M

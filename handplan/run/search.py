@@ -50,7 +50,9 @@ __all__ = [
 
 DEFAULT_MU = 0.5  # μ when none is given: rubber fingertips on common objects (as the planner's default) [-]
 DEFAULT_TOP = 5  # grasps returned
-DEFAULT_CONFIGURATIONS = 20000  # hand configurations sampled per search (cached per hand and seed)
+DEFAULT_CONFIGURATIONS = 20000  # hand configurations sampled (once per hand and process, then cached)
+WORKSPACE_SEED = 0  # the configurations' seed: a hand's samples are the same for every search
+CHUNK_CONFIGURATIONS = 2500  # candidates are made and ranked from this many configurations at a time
 DEFAULT_ORIENTATIONS = 4  # object orientations tried per configuration
 DEFAULT_IK_RESTARTS = 2  # IK restarts per candidate: a failed candidate is cheaper replaced than retried
 PLANS_PER_GRASP = 8  # at most this many plans per requested grasp before the search gives up [-]
@@ -82,7 +84,7 @@ class SearchGrasp:
         rank: 1 for the best (largest ε), then 2, 3, ...
         epsilon: the Ferrari–Canny ε of the contacts with the search's μ (handplan.core.quality) [-].
         force_closure: ε > 0.
-        candidate: the candidate's index in the search's ranked list (0 = first tried).
+        candidate: the candidate's number in the order the search looked at them (0 = first).
         snap_m: how far the sampled configuration's tips were from touching [m].
         result: the full :class:`~handplan.results.PlanResult` (status ok).
     """
@@ -322,11 +324,13 @@ def search(
         allowed: regions (handplan.core.regions) of which every contact must lie in one, when any.
         forbidden: regions no contact may lie in.
         top: how many grasps to return, ≥ 1.
-        seed: random seed of the sampled configurations and object orientations.
+        seed: random seed of the object orientations and poses (the hand's configurations are sampled
+            once, with WORKSPACE_SEED); the same seed gives the same grasps.
         options: planner options (IK restarts default to :data:`DEFAULT_IK_RESTARTS` when not given;
             ``object_position`` and ``object_yaw`` fix the object of a fixed-base hand).
         base_dir: folder a relative mesh path in ``obj`` is relative to.
-        configurations: hand configurations sampled.
+        configurations: hand configurations sampled (gone through CHUNK_CONFIGURATIONS at a time, each chunk's
+            candidates ranked and planned best first, until ``top`` grasps are found).
         orientations: object orientations tried per configuration.
         max_plans: at most this many plan() calls (default max(MIN_PLANS, PLANS_PER_GRASP · top)).
         progress: called as progress(found, planned) after every plan (the CLI's progress bar).
@@ -373,77 +377,82 @@ def search(
         raise JobError("object_yaw needs object_position: a fixed yaw alone does not place the object")
     allowed, forbidden = tuple(allowed), tuple(forbidden)
 
-    # Sample the hand and generate candidates.
-    ws = sample_workspace(hand, configurations, seed)
+    # Sample the hand (once per hand: a fixed seed), then candidates chunk by chunk, best first in each.
+    ws = sample_workspace(hand, configurations, WORKSPACE_SEED)
     timing["workspace"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
     rng = np.random.default_rng(seed)
-    R_BO = p_BO = None
+    p_BO = None
     if options.object_position is not None and not hand.floating:
         X_WB = np.asarray(hand.X_WB, dtype=float)
         p_BO = X_WB[:3, :3].T @ (np.asarray(options.object_position) - X_WB[:3, 3])
-    cands = generate_candidates(
-        ws,
-        hand,
-        shape,
-        order_f,
-        rng=rng,
-        orientations=orientations,
-        R_BO_fixed=R_BO,
-        p_BO_fixed=p_BO,
-        allowed=allowed,
-        forbidden=forbidden,
-        surface=SurfaceQuery(shape, seed=seed),
-    )
-    scores = score_candidates(cands, np.asarray(shape.com_O), float(shape.mass), mu_)
-    # best ε estimate first; ties by the sampled configuration's closeness to touching, then by index
-    order = np.lexsort((np.arange(len(cands)), cands.snap_m, -scores.epsilon_estimate))
-    timing["candidates"] = time.perf_counter() - t1
-    funnel: dict[str, int] = dict(cands.funnel.to_dict())
-
-    # Plan the best, in rank order, until `top` verified grasps that differ are found.
-    t2 = time.perf_counter()
+    surface = SurfaceQuery(shape, seed=seed)
     model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
     verified: list[tuple[int, float, PlanResult]] = []
+    funnel: dict[str, int] = {}
     counts = {"clear": 0, "planned": 0}
-    clearance_s = 0.0
-    for rank_i, i in enumerate(order):
+    clearance_s = candidates_s = 0.0
+    tried = 0  # candidates looked at, over all chunks (their running index is the candidate number)
+    t2 = time.perf_counter()
+    for first in range(0, len(ws), CHUNK_CONFIGURATIONS):
         if len(verified) >= top or counts["planned"] >= budget:
             break
-        if any(
-            np.linalg.norm(cands.p_OC[i] - np.asarray(r.contacts_O), axis=1).max() < DIVERSITY_CONTACT_M
-            for _, _, r in verified
-        ):  # the planner would find the same configuration for these contacts again
-            counts["near_duplicate"] = counts.get("near_duplicate", 0) + 1
-            continue
-        one = cands.take(np.array([i]))
-        if options.collision:
-            tc = time.perf_counter()
-            clear = float(sample_clearance(model, ws, one)[0]) >= -CLEARANCE_TOL_M
-            clearance_s += time.perf_counter() - tc
-            if not clear:
+        t1 = time.perf_counter()
+        cands = generate_candidates(
+            ws,
+            hand,
+            shape,
+            order_f,
+            rng=rng,
+            orientations=orientations,
+            p_BO_fixed=p_BO,
+            allowed=allowed,
+            forbidden=forbidden,
+            surface=surface,
+            rows=(first, first + CHUNK_CONFIGURATIONS),
+        )
+        scores = score_candidates(cands, np.asarray(shape.com_O), float(shape.mass), mu_)
+        # best ε estimate first; ties by the sampled configuration's closeness to touching, then by index
+        order = np.lexsort((np.arange(len(cands)), cands.snap_m, -scores.epsilon_estimate))
+        for key, value in cands.funnel.to_dict().items():
+            funnel[key] = funnel.get(key, 0) + value
+        candidates_s += time.perf_counter() - t1
+        for i in order:
+            if len(verified) >= top or counts["planned"] >= budget:
+                break
+            tried += 1
+            if any(
+                np.linalg.norm(cands.p_OC[i] - np.asarray(r.contacts_O), axis=1).max() < DIVERSITY_CONTACT_M
+                for _, _, r in verified
+            ):  # the planner would find the same configuration for these contacts again
+                counts["near_duplicate"] = counts.get("near_duplicate", 0) + 1
                 continue
-        counts["clear"] += 1
-        contacts = {f: cands.p_OC[i, k].tolist() for k, f in enumerate(order_f)}
-        counts["planned"] += 1
-        try:
-            result = plan(hand, shape, contacts, mu_, options=options)
-        except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
-            counts["invalid"] = counts.get("invalid", 0) + 1
-            continue
-        status = result.status
-        if status == OK and not result.ik.collision_checked:
-            status = "unverified"
-        elif status == OK and not all(_differs(result, r) for _, _, r in verified):
-            status = "duplicate"
-        counts[status] = counts.get(status, 0) + 1
-        if status == OK:
-            verified.append((rank_i, float(cands.snap_m[i]), result))
-        if progress is not None:
-            progress(len(verified), counts["planned"])
-    # the clear count is of the candidates looked at; the untried rest is unknown
-    timing["plans"] = time.perf_counter() - t2 - clearance_s
+            if options.collision:
+                tc = time.perf_counter()
+                clear = float(sample_clearance(model, ws, cands.take(np.array([i])))[0]) >= -CLEARANCE_TOL_M
+                clearance_s += time.perf_counter() - tc
+                if not clear:
+                    continue
+            counts["clear"] += 1
+            contacts = {f: cands.p_OC[i, k].tolist() for k, f in enumerate(order_f)}
+            counts["planned"] += 1
+            try:
+                result = plan(hand, shape, contacts, mu_, options=options)
+            except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
+                counts["invalid"] = counts.get("invalid", 0) + 1
+                continue
+            status = result.status
+            if status == OK and not result.ik.collision_checked:
+                status = "unverified"
+            elif status == OK and not all(_differs(result, r) for _, _, r in verified):
+                status = "duplicate"
+            counts[status] = counts.get(status, 0) + 1
+            if status == OK:
+                verified.append((tried - 1, float(cands.snap_m[i]), result))
+            if progress is not None:
+                progress(len(verified), counts["planned"])
+    timing["candidates"] = candidates_s
     timing["clearance"] = clearance_s
+    timing["plans"] = time.perf_counter() - t2 - candidates_s - clearance_s
     funnel.update(counts)
 
     # Quality and rank.
