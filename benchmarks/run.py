@@ -22,7 +22,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
-MODULES = ["bench_attitude", "bench_friction", "bench_ik", "bench_plan", "bench_batch"]
+MODULES = ["bench_attitude", "bench_friction", "bench_ik", "bench_plan", "bench_batch", "bench_search"]
 
 
 def _fmt(x: object) -> str:

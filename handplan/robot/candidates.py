@@ -23,6 +23,7 @@ hand the planner is free to move B, for a fixed one B is the mount (``hand.X_WB`
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -43,6 +44,7 @@ __all__ = [
     "SurfaceQuery",
     "compose_q",
     "generate_candidates",
+    "surface_query",
     "score_candidates",
 ]
 
@@ -60,9 +62,8 @@ PAD_NORMAL_MAX_RAD = math.radians(3.0)  # a flat pad faces the surface within th
 PAD_OFFSET_MAX_M = 1e-3  # ... and its contact lies this close to the pad's centre line [m]
 PAD_ALIGN_ITERATIONS = 2  # fit iterations that turn the object to face a flat pad (then position steps)
 TIP_CLEARANCE_M = 1e-3  # fingertip spheres of two contacts keep at least this gap [m]
-MESH_SURFACE_SAMPLES = (
-    20000  # surface points of a mesh's nearest-point index (≈1 mm apart on a hand-sized object)
-)
+MESH_SURFACE_SAMPLES = 20000  # surface points of a mesh's nearest-point index (≈1 mm apart, hand-sized)
+MESH_TANGENT_MAX_SPACINGS = 2.0  # a tangent-plane projection this many sample spacings off is redone exactly
 EPSILON_DIRECTIONS = 256  # wrench directions of the ε estimate
 EPSILON_PYRAMID_EDGES = 6  # friction-pyramid edges per contact in the ε estimate
 NORMAL_SIDE_MIN = 1e-3  # n·(p − com)/|p − com| must exceed this (normals pointing away from the COM) [-]
@@ -101,6 +102,8 @@ class SurfaceQuery:
             self._samples = np.asarray(pts, dtype=float)
             self._normals = np.asarray(mesh.face_normals[face], dtype=float)
             self._tree = cKDTree(self._samples)
+            spacing = math.sqrt(float(mesh.area) / MESH_SURFACE_SAMPLES)  # mean distance between samples [m]
+            self._tangent_max = MESH_TANGENT_MAX_SPACINGS * spacing
             lo, hi = mesh.bounds
             self.center_O = 0.5 * (np.asarray(lo) + np.asarray(hi))
             from scipy.spatial import ConvexHull
@@ -120,14 +123,24 @@ class SurfaceQuery:
             return np.asarray(self.shape.signed_distance(P), dtype=float).reshape(-1)
         return np.max(P @ self._hull[:, :3].T + self._hull[:, 3], axis=1)
 
-    def closest(self, P: Array) -> tuple[Array, Array, Array]:
-        """(S, n, sd) for points P (k, 3) in O: closest surface points, outward normals, signed distances [m]."""
+    def closest(self, P: Array, refine: bool = False) -> tuple[Array, Array, Array]:
+        """(S, n, sd) for points P (k, 3) in O: closest surface points, outward normals, signed distances [m].
+
+        With ``refine``, a mesh point whose tangent-plane projection lands farther than
+        ``MESH_TANGENT_MAX_SPACINGS`` sample spacings from its nearest sample (past an edge of its face) is
+        projected exactly instead.
+        """
         if self._tree is None:
             return self.exact(P)
         _, idx = self._tree.query(P)
         n = self._normals[idx]
         sd = np.einsum("ki,ki->k", P - self._samples[idx], n)
-        return P - sd[:, None] * n, n, sd
+        S = P - sd[:, None] * n
+        if refine:
+            far = np.flatnonzero(np.linalg.norm(S - self._samples[idx], axis=1) > self._tangent_max)
+            if far.size:
+                S[far], n[far], sd[far] = self.exact(P[far])
+        return S, n, sd
 
     def distance(self, P: Array) -> Array:
         """(k,) signed distances [m] of points P (k, 3) in O (a mesh: to the nearest sample's tangent plane)."""
@@ -455,8 +468,9 @@ def generate_candidates(
     a_B = {i: a[idx] for i, a in a_B.items()}
     M = idx.size
 
-    # Exact contacts and normals where the shape gives them (a mesh: the exact projection of the survivors).
-    C, nrm, _ = surface.exact(x.reshape(-1, 3))
+    # Contacts and normals: exact for primitives; a mesh's within a fraction of a millimetre (the planner
+    # projects them onto the exact surface, and the search re-checks the regions on its projections).
+    C, nrm, _ = surface.closest(x.reshape(-1, 3), refine=True)
     C, nrm = C.reshape(M, n, 3), nrm.reshape(M, n, 3)
     good = np.ones(M, dtype=bool)
     if r > 0.0:
@@ -575,6 +589,23 @@ def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) 
     eps = support.min(axis=1)
     eps = np.where(np.isfinite(g).all(axis=1), eps, -np.inf)
     return Scores(g, in_cones & np.isfinite(g).all(axis=1), eps)
+
+
+_SURFACES: OrderedDict[tuple[Shape, int], SurfaceQuery] = OrderedDict()
+SURFACE_CACHE_SIZE = 8  # prepared shapes kept (a mesh's index costs ~0.1 s to build)
+
+
+def surface_query(shape: Shape, seed: int = 0) -> SurfaceQuery:
+    """The :class:`SurfaceQuery` of ``shape`` (cached by value: equal shapes share one)."""
+    key = (shape, int(seed))
+    q = _SURFACES.get(key)
+    if q is None:
+        q = _SURFACES[key] = SurfaceQuery(shape, seed=seed)
+        while len(_SURFACES) > SURFACE_CACHE_SIZE:
+            _SURFACES.popitem(last=False)
+    else:
+        _SURFACES.move_to_end(key)
+    return q
 
 
 def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array | None = None) -> Array:

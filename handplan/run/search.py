@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from handplan.core.quality import epsilon_quality
-from handplan.core.regions import Region
+from handplan.core.regions import Region, admissible
 from handplan.core.statics import Grasp
 from handplan.errors import GraspError, HandError, HandplanError, JobError
 from handplan.results import FRICTION_INFEASIBLE, IK_FAILED, OK, TORQUE_EXCEEDED, PlanResult
@@ -286,6 +286,7 @@ def _no_grasp_reason(funnel: Mapping[str, int], regions: str, mu: float, top: in
         (IK_FAILED, "inverse kinematics failed (reach, penetration)"),
         (TORQUE_EXCEEDED, "torque limits exceeded"),
         ("unverified", "not verified free of penetration"),
+        ("outside_regions", "moved out of the regions by the projection onto the surface"),
         ("duplicate", "the same grasp as a better one"),
         ("invalid", "rejected by the planner's input checks"),
     ):
@@ -342,10 +343,10 @@ def search(
         HandplanError: an unknown hand or finger, a malformed object, region or option.
     """
     from handplan.robot.candidates import (
-        SurfaceQuery,
         generate_candidates,
         sample_clearance,
         score_candidates,
+        surface_query,
     )
     from handplan.robot.ik import get_hand_model
     from handplan.robot.workspace import sample_workspace
@@ -385,7 +386,7 @@ def search(
     if options.object_position is not None and not hand.floating:
         X_WB = np.asarray(hand.X_WB, dtype=float)
         p_BO = X_WB[:3, :3].T @ (np.asarray(options.object_position) - X_WB[:3, 3])
-    surface = SurfaceQuery(shape, seed=seed)
+    surface = surface_query(shape)
     model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
     verified: list[tuple[int, float, PlanResult]] = []
     funnel: dict[str, int] = {}
@@ -443,6 +444,8 @@ def search(
             status = result.status
             if status == OK and not result.ik.collision_checked:
                 status = "unverified"
+            elif status == OK and not admissible(np.asarray(result.contacts_O), allowed, forbidden).all():
+                status = "outside_regions"  # the planner's projection onto the surface left a region
             elif status == OK and not all(_differs(result, r) for _, _, r in verified):
                 status = "duplicate"
             counts[status] = counts.get(status, 0) + 1
