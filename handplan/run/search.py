@@ -59,6 +59,7 @@ PLANS_PER_GRASP = 8  # at most this many plans per requested grasp before the se
 MIN_PLANS = 40  # ... but at least this many
 DIVERSITY_CONTACT_M = 0.01  # two grasps differ when some contact moved this far [m] ...
 DIVERSITY_JOINT_RAD = 0.25  # ... or some joint this far [rad]
+CLOSURE_PYRAMID_EDGES = 4  # friction-pyramid edges of the force-closure test before planning (ε > 0)
 CLEARANCE_TOL_M = 1e-4  # a sampled configuration may penetrate the object this much and still be tried [m]
 NO_GRASP = "no_grasp"
 SEARCH_STATUSES = (OK, NO_GRASP)
@@ -393,6 +394,54 @@ def search(
     counts = {"clear": 0, "planned": 0}
     clearance_s = candidates_s = 0.0
     tried = 0  # candidates looked at, over all chunks (their running index is the candidate number)
+    # With three or more fingers, candidates in force closure (ε > 0) are planned first; a two-finger
+    # point-contact pinch is never in force closure, so there the order is the ε estimate's alone.
+    needs_closure = len(order_f) >= 3
+    deferred: list[tuple[int, Any, int]] = []
+    com_O = np.asarray(shape.com_O)
+
+    def _closure(cands: Any, i: int) -> bool:
+        try:
+            grasp = Grasp(cands.p_OC[i] - com_O, cands.n_O[i], mass=shape.mass)
+        except HandplanError:
+            return False
+        return epsilon_quality(grasp, mu_, k=CLOSURE_PYRAMID_EDGES).force_closure
+
+    def try_candidate(number: int, cands: Any, i: int) -> None:
+        nonlocal clearance_s
+        if any(
+            np.linalg.norm(cands.p_OC[i] - np.asarray(r.contacts_O), axis=1).max() < DIVERSITY_CONTACT_M
+            for _, _, r in verified
+        ):  # the planner would find the same configuration for these contacts again
+            counts["near_duplicate"] = counts.get("near_duplicate", 0) + 1
+            return
+        if options.collision:
+            tc = time.perf_counter()
+            clear = float(sample_clearance(model, ws, cands.take(np.array([i])))[0]) >= -CLEARANCE_TOL_M
+            clearance_s += time.perf_counter() - tc
+            if not clear:
+                return
+        counts["clear"] += 1
+        contacts = {f: cands.p_OC[i, k].tolist() for k, f in enumerate(order_f)}
+        counts["planned"] += 1
+        try:
+            result = plan(hand, shape, contacts, mu_, options=options)
+        except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
+            counts["invalid"] = counts.get("invalid", 0) + 1
+            return
+        status = result.status
+        if status == OK and not result.ik.collision_checked:
+            status = "unverified"
+        elif status == OK and not admissible(np.asarray(result.contacts_O), allowed, forbidden).all():
+            status = "outside_regions"  # the planner's projection onto the surface left a region
+        elif status == OK and not all(_differs(result, r) for _, _, r in verified):
+            status = "duplicate"
+        counts[status] = counts.get(status, 0) + 1
+        if status == OK:
+            verified.append((number, float(cands.snap_m[i]), result))
+        if progress is not None:
+            progress(len(verified), counts["planned"])
+
     t2 = time.perf_counter()
     for first in range(0, len(ws), CHUNK_CONFIGURATIONS):
         if len(verified) >= top or counts["planned"] >= budget:
@@ -421,38 +470,14 @@ def search(
             if len(verified) >= top or counts["planned"] >= budget:
                 break
             tried += 1
-            if any(
-                np.linalg.norm(cands.p_OC[i] - np.asarray(r.contacts_O), axis=1).max() < DIVERSITY_CONTACT_M
-                for _, _, r in verified
-            ):  # the planner would find the same configuration for these contacts again
-                counts["near_duplicate"] = counts.get("near_duplicate", 0) + 1
+            if needs_closure and not _closure(cands, i):  # tried after every force-closure candidate
+                deferred.append((tried - 1, cands, int(i)))
                 continue
-            if options.collision:
-                tc = time.perf_counter()
-                clear = float(sample_clearance(model, ws, cands.take(np.array([i])))[0]) >= -CLEARANCE_TOL_M
-                clearance_s += time.perf_counter() - tc
-                if not clear:
-                    continue
-            counts["clear"] += 1
-            contacts = {f: cands.p_OC[i, k].tolist() for k, f in enumerate(order_f)}
-            counts["planned"] += 1
-            try:
-                result = plan(hand, shape, contacts, mu_, options=options)
-            except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
-                counts["invalid"] = counts.get("invalid", 0) + 1
-                continue
-            status = result.status
-            if status == OK and not result.ik.collision_checked:
-                status = "unverified"
-            elif status == OK and not admissible(np.asarray(result.contacts_O), allowed, forbidden).all():
-                status = "outside_regions"  # the planner's projection onto the surface left a region
-            elif status == OK and not all(_differs(result, r) for _, _, r in verified):
-                status = "duplicate"
-            counts[status] = counts.get(status, 0) + 1
-            if status == OK:
-                verified.append((tried - 1, float(cands.snap_m[i]), result))
-            if progress is not None:
-                progress(len(verified), counts["planned"])
+            try_candidate(tried - 1, cands, int(i))
+    for number, cands, i in deferred:  # no more force-closure candidates: those resting on the fingers
+        if len(verified) >= top or counts["planned"] >= budget:
+            break
+        try_candidate(number, cands, i)
     timing["candidates"] = candidates_s
     timing["clearance"] = clearance_s
     timing["plans"] = time.perf_counter() - t2 - candidates_s - clearance_s
