@@ -5,8 +5,10 @@
 Verified means plan() ok (IK with the collision check, torques within limits, forces pushing inside the
 cones) and the configuration checked free of penetration. Warm: each hand's Drake model, Pinocchio model
 and sampled workspace are built by a first search (of another seed), then one search for K grasps is
-timed. The baseline draws random contact sets on the surface (one point per finger, uniform by area) and
-runs each through the full plan() with the same options, counting the verified ones per second. One core.
+timed, force-closure candidates first (the default) and, for three or more fingers, in the ε
+estimate's order alone (``closure_first=False``). The baseline draws random contact sets on the surface
+(one point per finger, uniform by area) and runs each through the full plan() with the same options,
+counting the verified ones per second. One core.
 """
 
 from __future__ import annotations
@@ -43,17 +45,21 @@ def _verified(result) -> bool:
     return result.ok and result.ik.collision_checked
 
 
-def _search_rate(hand: str, obj: dict, mu: float, top: int) -> tuple[float, int, dict]:
+def _search_rate(
+    hand: str, obj: dict, mu: float, top: int, closure_first: bool = True
+) -> tuple[float, int, dict]:
     search(hand, obj, mu=mu, top=2, seed=99)  # warm: models and workspace
     t0 = time.perf_counter()
-    r = search(hand, obj, mu=mu, top=top, seed=0)
+    r = search(hand, obj, mu=mu, top=top, seed=0, closure_first=closure_first)
     dt = time.perf_counter() - t0
     if not all(_verified(g.result) for g in r.grasps):
         raise AssertionError(f"search returned an unverified grasp for {hand}")
     return len(r.grasps) / dt, len(r.grasps), r.funnel
 
 
-def _baseline_rate(hand: str, obj: dict, mu: float, count: int, rng: np.random.Generator) -> tuple[float, int]:
+def _baseline_rate(
+    hand: str, obj: dict, mu: float, count: int, rng: np.random.Generator
+) -> tuple[float, int]:
     h = load_hand(hand)
     shape = object_from_dict(obj)
     fingers = default_fingers(h)
@@ -83,8 +89,15 @@ def run(smoke: bool = False) -> list[dict]:
             mesh_file = Path(tmp) / f"{hand}_cylinder.stl"
             trimesh.creation.cylinder(radius=radius, height=height, sections=32).export(mesh_file)
             mesh = {"shape": "mesh", "file": str(mesh_file), "mass": box["mass"]}
-            for label, obj in (("box", box), (f"cylinder mesh (r {radius:g}, h {height:g} m)", mesh)):
-                rate, found, _ = _search_rate(hand, obj, mu, top)
+            cases = [
+                ("box", box, True),
+                ("box, ε-estimate order", box, False),
+                (f"cylinder mesh (r {radius:g}, h {height:g} m)", mesh, True),
+            ]
+            for label, obj, closure_first in cases:
+                if not closure_first and hand == "panda":
+                    continue  # two fingers: the order is the ε estimate's anyway
+                rate, found, _ = _search_rate(hand, obj, mu, top, closure_first)
                 base, base_ok = _baseline_rate(hand, obj, mu, count, rng)
                 rows.append(
                     {

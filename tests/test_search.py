@@ -173,6 +173,21 @@ def test_grasps_are_ranked_by_epsilon_and_differ(allegro_box):
             assert dc >= 0.01 or dq >= 0.25
 
 
+def test_force_closure_candidates_first_give_better_grasps(allegro_box):
+    """closure_first (the default) against the ε estimate's order alone, same seed."""
+    plain = search("allegro_right", BOX, mu=MU, seed=0, closure_first=False, **SMALL)
+    assert plain.status == "ok"
+
+    def closure(r):
+        return sum(g.force_closure for g in r.grasps), max(g.epsilon for g in r.grasps)
+
+    (n_first, best_first), (n_plain, best_plain) = closure(allegro_box), closure(plain)
+    assert n_first >= n_plain and best_first >= best_plain
+    assert (n_first, best_first) != (n_plain, best_plain)
+    for g in allegro_box.grasps:  # a grasp in force closure has ε > 0, the others exactly 0
+        assert (g.epsilon > 0) == g.force_closure
+
+
 def test_the_same_seed_gives_the_same_grasps(allegro_box):
     again = search("allegro_right", BOX, mu=MU, seed=0, **SMALL)
     assert len(again.grasps) == len(allegro_box.grasps)
@@ -347,6 +362,8 @@ def test_search_job_validation_names_the_key():
         search_job_from_dict(dict(base, allowed=[{"cone": {}}]))
     with pytest.raises(JobError, match="search.top"):
         search_job_from_dict(dict(base, search={"top": 0}))
+    with pytest.raises(JobError, match="search.closure_first must be true or false"):
+        search_job_from_dict(dict(base, search={"closure_first": 1}))
     with pytest.raises(JobError, match="friction"):
         search_job_from_dict(dict(base, friction=float("nan")))
     job = search_job_from_dict(dict(base, fingers=["thumb", "index"], search={"top": 2}))

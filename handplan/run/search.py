@@ -29,8 +29,8 @@ from handplan.core.regions import Region, admissible
 from handplan.core.statics import Grasp
 from handplan.errors import GraspError, HandError, HandplanError, JobError
 from handplan.results import FRICTION_INFEASIBLE, IK_FAILED, OK, TORQUE_EXCEEDED, PlanResult
-from handplan.robot.hands import Hand, load_hand
-from handplan.robot.objects import Shape, object_from_dict
+from handplan.robot.hands import Hand
+from handplan.robot.objects import Shape
 from handplan.run.jobs import PlanOptions
 
 __all__ = [
@@ -207,33 +207,6 @@ class SearchResult:
         }
 
 
-def _as_hand(hand: Hand | str) -> Hand:
-    return hand if isinstance(hand, Hand) else load_hand(hand)
-
-
-def _as_object(obj: Shape | Mapping[str, Any], base_dir: Any) -> Shape:
-    if isinstance(obj, Shape):
-        return obj
-    if isinstance(obj, Mapping):
-        return object_from_dict(obj, base_dir=base_dir)
-    raise JobError(f"object must be a Shape or a mapping like {{shape: box, size: [...]}}, got {obj!r}")
-
-
-def _collision_geometry(shape: Shape) -> Any:
-    """The object's collision geometry as the planner builds it (so both share one cached Drake model)."""
-    from handplan.robot.ik import CollisionGeometry
-
-    d = shape.to_dict()
-    kind = d["shape"]
-    if kind == "box":
-        return CollisionGeometry.box(*d["size"])
-    if kind == "sphere":
-        return CollisionGeometry.sphere(d["size"])
-    if kind == "cylinder":
-        return CollisionGeometry.cylinder(*d["size"])
-    return CollisionGeometry.convex(shape.as_trimesh().convex_hull.vertices)
-
-
 def _check_int(name: str, value: Any, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise JobError(f"{name} must be an integer ≥ {minimum}, got {value!r}")
@@ -314,6 +287,7 @@ def search(
     configurations: int = DEFAULT_CONFIGURATIONS,
     orientations: int = DEFAULT_ORIENTATIONS,
     max_plans: int | None = None,
+    closure_first: bool = True,
     progress: Callable[[int, int], None] | None = None,
 ) -> SearchResult:
     """Find up to ``top`` verified grasps of ``obj`` by ``hand`` with contacts inside the allowed regions.
@@ -335,6 +309,8 @@ def search(
             candidates ranked and planned best first, until ``top`` grasps are found).
         orientations: object orientations tried per configuration.
         max_plans: at most this many plan() calls (default max(MIN_PLANS, PLANS_PER_GRASP · top)).
+        closure_first: with three or more fingers, plan candidates in force closure (ε > 0) before those
+            that rest on the fingers (better grasps; slower where closure is rare). False: ε-estimate order.
         progress: called as progress(found, planned) after every plan (the CLI's progress bar).
 
     Returns:
@@ -351,7 +327,7 @@ def search(
     )
     from handplan.robot.ik import get_hand_model
     from handplan.robot.workspace import sample_workspace
-    from handplan.run.planner import plan
+    from handplan.run.planner import _as_hand, _as_object, _collision_geometry, plan
 
     t0 = time.perf_counter()
     timing: dict[str, float] = {}
@@ -396,7 +372,9 @@ def search(
     tried = 0  # candidates looked at, over all chunks (their running index is the candidate number)
     # With three or more fingers, candidates in force closure (ε > 0) are planned first; a two-finger
     # point-contact pinch is never in force closure, so there the order is the ε estimate's alone.
-    needs_closure = len(order_f) >= 3
+    if not isinstance(closure_first, bool):
+        raise JobError(f"closure_first must be true or false, got {closure_first!r}")
+    needs_closure = closure_first and len(order_f) >= 3
     deferred: list[tuple[int, Any, int]] = []
     com_O = np.asarray(shape.com_O)
 
@@ -470,8 +448,10 @@ def search(
             if len(verified) >= top or counts["planned"] >= budget:
                 break
             tried += 1
-            if needs_closure and not _closure(cands, i):  # tried after every force-closure candidate
+            # (a clearly negative estimate rules closure out without the exact test)
+            if needs_closure and not (scores.epsilon_estimate[i] > 0.0 and _closure(cands, int(i))):
                 deferred.append((tried - 1, cands, int(i)))
+                counts["deferred"] = counts.get("deferred", 0) + 1
                 continue
             try_candidate(tried - 1, cands, int(i))
     for number, cands, i in deferred:  # no more force-closure candidates: those resting on the fingers
@@ -527,7 +507,7 @@ def search(
 def search_job(job: Any, progress: Callable[[int, int], None] | None = None) -> SearchResult:
     """Run a validated :class:`~handplan.run.search_jobs.SearchJob` (the function a batch calls).
 
-    The job's ``search`` settings (top, seed, configurations, orientations, max_plans) apply; its IK
+    The job's ``search`` settings (top, seed, configurations, orientations, max_plans, closure_first) apply; its IK
     restarts are :data:`DEFAULT_IK_RESTARTS` unless the job sets ``ik.restarts``.
     """
     from dataclasses import replace
@@ -550,6 +530,7 @@ def search_job(job: Any, progress: Callable[[int, int], None] | None = None) -> 
         configurations=s.get("configurations", DEFAULT_CONFIGURATIONS),
         orientations=s.get("orientations", DEFAULT_ORIENTATIONS),
         max_plans=s.get("max_plans"),
+        closure_first=bool(s.get("closure_first", True)),
         progress=progress,
     )
 

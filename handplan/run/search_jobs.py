@@ -36,7 +36,7 @@ SEARCH_JOB_KEYS = {k: v for k, v in JOB_KEYS.items() if k != "contacts"} | {
     "allowed": f"a list of regions, each contact must lie in one: {_REGIONS}",
     "forbidden": f"a list of regions no contact may lie in: {_REGIONS}",
     "search": "{top: int ≥ 1, seed: int ≥ 0, configurations: int ≥ 1, orientations: int ≥ 1, "
-    "max_plans: int ≥ 1}",
+    "max_plans: int ≥ 1, closure_first: bool}",
 }
 SEARCH_KEYS = {
     "top": 1,
@@ -44,7 +44,8 @@ SEARCH_KEYS = {
     "configurations": 1,
     "orientations": 1,
     "max_plans": 1,
-}  # key -> least accepted value
+    "closure_first": False,
+}  # key -> least accepted value (False: a boolean)
 _PLACEHOLDER_FINGER = "__search__"  # the plan-job validator needs a contact; it is dropped right after
 
 
@@ -60,7 +61,8 @@ class SearchJob:
             says whether the job set ``ik.restarts`` (else the search's own default applies).
         fingers: the fingers that touch, or None for the hand's default set.
         allowed, forbidden: the regions.
-        settings: the ``search`` mapping (top, seed, configurations, orientations, max_plans), as given.
+        settings: the ``search`` mapping (top, seed, configurations, orientations, max_plans,
+            closure_first), as given.
         id: job identifier, or None.
         base_dir: folder relative paths resolve against, or None.
     """
@@ -73,7 +75,7 @@ class SearchJob:
     fingers: tuple[str, ...] | None = None
     allowed: tuple[Region, ...] = ()
     forbidden: tuple[Region, ...] = ()
-    settings: Mapping[str, int] = field(default_factory=dict)
+    settings: Mapping[str, int | bool] = field(default_factory=dict)
     id: str | None = None
     base_dir: Path | None = None
 
@@ -86,10 +88,14 @@ class SearchJob:
         return replace(self, settings=merged)
 
 
-def _setting(key: str, value: Any, source: str) -> int:
+def _setting(key: str, value: Any, source: str) -> int | bool:
     if key not in SEARCH_KEYS:
         raise JobError(f"{source}: unknown search setting {key!r}; accepted: {sorted(SEARCH_KEYS)}")
     least = SEARCH_KEYS[key]
+    if least is False:
+        if not isinstance(value, bool):
+            raise JobError(f"{source}: search.{key} must be true or false, got {value!r}")
+        return value
     if isinstance(value, bool) or not isinstance(value, int) or value < least:
         raise JobError(f"{source}: search.{key} must be an integer ≥ {least}, got {value!r}")
     return int(value)
