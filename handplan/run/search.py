@@ -135,7 +135,7 @@ class SearchGrasp:
             epsilon=math.nan if eps is None else float(eps),
             force_closure=bool(q.get("force_closure", False)),
             candidate=int(info.get("candidate", -1)),
-            snap_m=float(info.get("snap_m") or math.nan),
+            snap_m=math.nan if info.get("snap_m") is None else float(info["snap_m"]),
             result=PlanResult.from_dict(d),
         )
 
