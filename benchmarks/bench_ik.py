@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from handplan import ik  # noqa: E402
+from handplan.robot import ik  # noqa: E402
 from handplan.robot.hands import hand_names, load_hand  # noqa: E402
 
 SUCCESS_TARGET = 0.99

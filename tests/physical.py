@@ -110,16 +110,16 @@ def _object_geometry(obj: dict[str, Any]) -> tuple[Any, np.ndarray]:
     if kind == "cylinder":
         r, length = obj["size"]
         return coal.Cylinder(r, length), X_OG
-    import trimesh
-
     from handplan.robot.objects import object_from_dict
 
-    mesh = object_from_dict(obj).as_trimesh()
-    hull = mesh if mesh.is_convex else mesh.convex_hull
-    assert isinstance(hull, trimesh.Trimesh)
-    verts = [np.asarray(v, dtype=float) for v in hull.vertices]
-    tris = [coal.Triangle(*map(int, f)) for f in hull.faces]
-    return coal.Convex(coal.StdVec_Vec3s(verts), coal.StdVec_Triangle(tris)), X_OG
+    hull = object_from_dict(obj).as_trimesh().convex_hull  # what Drake's point contact and distance see
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(len(hull.faces), len(hull.vertices))
+    bvh.addVertices(np.asarray(hull.vertices, dtype=float))
+    bvh.addTriangles(np.asarray(hull.faces, dtype=np.int64))
+    bvh.endModel()
+    bvh.buildConvexRepresentation(False)
+    return bvh.convex, X_OG
 
 
 def _se3(X: np.ndarray) -> Any:

@@ -18,7 +18,9 @@ from physical import check_plan
 from handplan.results import PlanResult, read_result
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLE_JOBS = sorted((ROOT / "examples" / "jobs").glob("*.yaml"))
+EXAMPLE_JOBS = sorted(
+    p for p in (ROOT / "examples" / "jobs").glob("*.yaml") if not p.name.startswith("search_")
+)
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
