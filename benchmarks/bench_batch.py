@@ -125,12 +125,12 @@ def bench_local(jobs: list[BatchJob], folder: Path, tag: str, rounds: int) -> di
 def bench_dask(jobs: list[BatchJob], workers: int, folder: Path) -> dict:
     from distributed import Client, LocalCluster
 
-    from handplan.run.batch import _warm_worker
+    from handplan.run.batch._worker import warm_worker
 
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     with cluster, Client(cluster) as client:
-        client.run(_warm_worker, warm_jobs())
+        client.run(warm_worker, warm_jobs())
         startup = time.perf_counter() - t0
         out = folder / f"dask{workers}.jsonl"
         summary = run_batch(jobs, out, engine="dask", client=client, progress=False)

@@ -27,12 +27,12 @@ from handplan.results import INVALID, STATUSES, PlanResult
 from handplan.run.batch import (
     ERROR_JOB,
     LINE_KEY_PREFIX,
-    _ResultsFile,
     job_fingerprint,
     read_jobs,
     read_results,
     run_batch,
 )
+from handplan.run.batch._results_file import ResultsFile
 from handplan.run.cli import main
 from handplan.run.jobs import job_from_dict
 from handplan.run.planner import plan_job
@@ -183,7 +183,7 @@ def test_torn_last_line_is_cut_and_a_corrupt_middle_line_refused(tmp_path):
     out = tmp_path / "r.jsonl"
     good = b'{"id":"a","result":{"status":"ok"}}\n'
     out.write_bytes(good + b'{"id":"b","res')
-    w = _ResultsFile(out)
+    w = ResultsFile(out)
     try:
         assert w.done == {"a"} and w.cut_bytes == len(b'{"id":"b","res')
         w.append(b'{"id":"b","result":{"status":"invalid"}}\n')
@@ -192,19 +192,19 @@ def test_torn_last_line_is_cut_and_a_corrupt_middle_line_refused(tmp_path):
     assert set(read_results(out)) == {"a", "b"}
     out.write_bytes(b"garbage\n" + good)
     with pytest.raises(JobError, match="line 1 is not a handplan batch record"):
-        _ResultsFile(out)
+        ResultsFile(out)
     assert out.read_bytes() == b"garbage\n" + good  # refused, untouched
 
 
 def test_a_second_writer_is_refused(tmp_path):
     out = tmp_path / "r.jsonl"
-    first = _ResultsFile(out)
+    first = ResultsFile(out)
     try:
         with pytest.raises(JobError, match="another handplan batch"):
-            _ResultsFile(out)
+            ResultsFile(out)
     finally:
         first.close()
-    _ResultsFile(out).close()  # free again once the first writer is gone
+    ResultsFile(out).close()  # free again once the first writer is gone
 
 
 # ---------------------------------------------------------------------------------------------- batches
@@ -529,11 +529,11 @@ def test_a_task_sent_to_a_pool_whose_worker_just_died_comes_back_as_lost_not_rai
     # submit must not raise; the chunk must come back from wait() as lost to a broken pool (then retried).
     import concurrent.futures as cf
 
-    from handplan.run.batch import _LocalEngine, read_jobs
+    from handplan.run.batch._local import LocalEngine
 
     path = write_jsonl(tmp_path / "jobs.jsonl", [cube_job(0)])
     entries = read_jobs(path)
-    eng = _LocalEngine(1, None)
+    eng = LocalEngine(1, None)
     try:
         for p in psutil.Process().children(recursive=True):
             if "spawn_main" in " ".join(p.cmdline()):
