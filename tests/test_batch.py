@@ -266,6 +266,22 @@ def test_results_agree_with_planning_in_this_process(tmp_path):
         np.testing.assert_allclose(list(there.q.values()), list(here.q.values()), atol=Q_TOL)
 
 
+def test_progress_counts_every_line_when_a_task_carries_several_jobs(tmp_path):
+    # Jobs the planner rejects at once (an unknown hand) take microseconds, so after the first result the
+    # run packs up to CHUNK_MAX of them into one task: its lines come back, and are written, together.
+    jobs = [dict(cube_job(i), hand="no_such_hand") for i in range(40)]
+    out = tmp_path / "results.jsonl"
+    log = io.StringIO()
+    summary = run_batch(
+        write_jsonl(tmp_path / "jobs.jsonl", jobs), out, workers=1, stream=log, progress_interval_s=0
+    )
+    assert summary.written == len(lines_of(out)) == 40 and summary.counts == {INVALID: 40}
+    progress = [line for line in log.getvalue().splitlines() if " jobs (" in line]
+    counts = [int(line.split()[2].split("/")[0]) for line in progress]
+    assert counts == list(range(1, 41))  # one step per line written, whatever the task sizes
+    assert progress[-1].startswith("handplan batch: 40/40 jobs (100%), ") and "invalid 40" in progress[-1]
+
+
 @pytest.mark.slow
 def test_resume_after_sigkill_plans_each_job_exactly_once(tmp_path):
     n = 48

@@ -27,6 +27,7 @@ class Progress:
             self.bar = tqdm(total=total, initial=initial, unit="job", file=stream, dynamic_ncols=True)
 
     def update(self, counts: Counter) -> None:
+        """One more line written; ``counts`` is status → lines written by this run."""
         self.count += 1
         if self.bar is not None:
             self.bar.update(1)

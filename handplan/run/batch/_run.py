@@ -215,8 +215,9 @@ def run_batch(
                 nonlocal written
                 writer.append(b"".join(line for line, _ in lines))
                 written += len(lines)
-                counts.update(status for _, status in lines)
-                bar.update(counts)
+                for _, status in lines:  # one step per line: a task's lines come back together
+                    counts[status] += 1
+                    bar.update(counts)
 
             # Error records need no worker.
             queue: deque[BatchJob] = deque()
