@@ -1,0 +1,54 @@
+"""The commands on a written plan (a result.json): ``view`` (the scene) and ``simulate`` (Drake)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from handplan.errors import JobError
+from handplan.run.cli._exit_codes import EXIT_OK, EXIT_PLAN_FAILED
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from handplan.review.scene import view
+    from handplan.run.paths import os_error_reason, writable_file
+
+    if args.html is None:
+        view(Path(args.result))  # the live view, until Ctrl-C, SIGTERM or SIGHUP
+        return EXIT_OK
+    html = writable_file(Path(args.html), "--html")
+    try:
+        written = view(Path(args.result), html=html)
+    except OSError as e:
+        where = html if e.filename is None else Path(e.filename)
+        raise JobError(
+            f"--html {str(html)!r}: cannot write {str(where)!r}: {os_error_reason(e, where)}"
+        ) from None
+    if written is not None:
+        print(f"wrote {written}")
+    return EXIT_OK
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from handplan.physics import simulate, write_simulation
+    from handplan.results import read_result
+
+    result = read_result(args.result)
+    tests = [t.strip() for t in args.tests.split(",") if t.strip()]
+    options: dict[str, Any] = {} if args.duration is None else {"duration_s": args.duration}
+    sim = simulate(result, tests, mu=args.mu, contact=args.contact, **options)
+    path = write_simulation(sim, Path(args.out) / "simulation.json")
+    written = [path]
+    if not args.no_html:  # the plan's report with the simulation's section
+        from handplan.review.report import write_report
+
+        written.append(write_report(result, Path(args.out) / "report.html", simulation=sim))
+    print(f"simulation: {'passed' if sim.passed else 'failed'} (μ = {sim.mu:g}, {sim.contact} contact)")
+    for t in sim.tests:
+        print(
+            f"  {t.label:<12} {'pass' if t.passed else 'FAIL'}  {t.drift_mm:8.3f} mm {t.drift_deg:7.3f}°  "
+            f"(limits {t.tol_mm:g} mm, {t.tol_deg:g}°)"
+        )
+    print(f"{sim.sim_time_s:g} s simulated in {sim.wall_time_s:.2f} s; wrote {', '.join(map(str, written))}")
+    return EXIT_OK if sim.passed else EXIT_PLAN_FAILED
