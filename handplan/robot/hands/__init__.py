@@ -1,0 +1,31 @@
+"""Hands: one YAML spec per hand (``robots/<name>.yaml``), resolved to a URDF and the frames handplan needs.
+
+A hand spec (docs/hands.md) names a URDF, the fingers in a fixed order with the URDF link (frame) of each
+fingertip, the fingertip sphere radius, whether the base is fixed or floating, and optional mount pose,
+nominal posture and effort-limit overrides. :func:`load_hand` validates it against the URDF (parsed once
+with ``xml.etree``) and returns an immutable :class:`Hand`.
+
+This package imports only the standard library, numpy and PyYAML: Drake and Pinocchio consume a
+:class:`Hand` (``hand.urdf``, ``hand.package_map``) but are never imported here.
+
+The parts: :mod:`~handplan.robot.hands._hand` (the :class:`Hand` and its queries),
+:mod:`~handplan.robot.hands._spec` (reading and checking a spec), :mod:`~handplan.robot.hands._registry`
+(the hands by name, :func:`load_hand` and its cache) and :mod:`~handplan.robot.hands._urdf` (a URDF's
+links and movable joints, ``package://`` resolution, the example-robot-data folder).
+"""
+
+from __future__ import annotations
+
+from handplan.robot.hands._hand import Hand
+from handplan.robot.hands._registry import hand_names, load_hand, robots_dir
+from handplan.robot.hands._urdf import ERD_PACKAGE, JointInfo, erd_share_dir
+
+__all__ = [
+    "ERD_PACKAGE",
+    "Hand",
+    "JointInfo",
+    "erd_share_dir",
+    "hand_names",
+    "load_hand",
+    "robots_dir",
+]

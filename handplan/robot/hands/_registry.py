@@ -1,0 +1,89 @@
+"""The hand registry: the hands by name (``robots/<name>.yaml``), and :func:`load_hand`, cached."""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+from pathlib import Path
+
+from handplan.errors import HandError
+from handplan.robot.hands._hand import Hand
+from handplan.robot.hands._spec import build_hand
+
+
+def robots_dir() -> Path:
+    """Return the registry folder holding the hand specs (``<name>.yaml``) and composed URDFs.
+
+    It is the installed package ``handplan.robots`` (the repository's top-level ``robots/``); in a source
+    checkout that is not installed, the ``robots/`` folder next to the ``handplan`` package.
+    """
+    return _robots_dir()
+
+
+@functools.cache
+def _robots_dir() -> Path:
+    try:
+        folder = Path(str(importlib.resources.files("handplan.robots")))
+        if folder.is_dir():
+            return folder
+    except ModuleNotFoundError:
+        pass
+    folder = Path(__file__).resolve().parents[3] / "robots"
+    if not folder.is_dir():
+        raise HandError(f"the hand registry folder is missing: {folder}")
+    return folder
+
+
+def hand_names() -> list[str]:
+    """Return the names of the registered hands (the ``robots/*.yaml`` specs), sorted."""
+    return sorted(p.stem for p in robots_dir().glob("*.yaml"))
+
+
+def load_hand(name_or_path: str | Path) -> Hand:
+    """Load and validate a hand.
+
+    Args:
+        name_or_path: a registered hand's name (see :func:`hand_names`), or the path of a spec YAML.
+            A string containing a path separator or ending in ``.yaml``/``.yml`` is a path.
+
+    Returns:
+        The validated :class:`Hand` (cached per resolved spec path and file modification time).
+
+    Raises:
+        HandError: unknown name, missing or malformed spec, missing URDF or mesh, unknown link or joint,
+            bad tip radius, duplicate fingers (the message names the offending value).
+    """
+    path = _spec_path(name_or_path)
+    st = path.stat()
+    return _load_cached(path, st.st_mtime_ns, st.st_size)
+
+
+def _spec_path(name_or_path: str | Path) -> Path:
+    if isinstance(name_or_path, Path):
+        p = name_or_path
+    elif isinstance(name_or_path, str):
+        looks_like_path = (
+            "/" in name_or_path or "\\" in name_or_path or name_or_path.endswith((".yaml", ".yml"))
+        )
+        if not looks_like_path:
+            p = robots_dir() / f"{name_or_path}.yaml"
+            if not p.is_file():
+                raise HandError(
+                    f"unknown hand {name_or_path!r}; registered hands are: {', '.join(hand_names())} "
+                    "(or give the path of a spec YAML)"
+                )
+            return p.resolve()
+        p = Path(name_or_path)
+    else:
+        raise HandError(f"a hand is a registered name or a spec path, got {type(name_or_path).__name__}")
+    p = p.expanduser()
+    if not p.is_absolute():
+        p = p.absolute()
+    if not p.is_file():
+        raise HandError(f"hand spec file not found: {p}")
+    return p.resolve()
+
+
+@functools.lru_cache(maxsize=64)
+def _load_cached(path: Path, _mtime_ns: int, _size: int) -> Hand:
+    return build_hand(path)
