@@ -34,7 +34,7 @@ from handplan.errors import GraspError, HandError
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand
 
-__all__ = ["PinocchioModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
+__all__ = ["PinocchioHandModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
 
 Array = NDArray[np.float64]
 
@@ -79,7 +79,7 @@ class TorqueResult:
         return float(self.usage[self.worst_joint]) if self.joints else 0.0
 
 
-class PinocchioModel:
+class PinocchioHandModel:
     """A hand's Pinocchio model (free-flyer root) and data, built once per hand.
 
     Attributes:
@@ -166,16 +166,16 @@ class PinocchioModel:
         return J[:3] - rx @ J[3:]  # v_C = v_T + ω × r
 
 
-_CACHE: dict[int, tuple[Any, PinocchioModel]] = {}
+_CACHE: dict[int, tuple[Any, PinocchioHandModel]] = {}
 _CACHE_LOCK = threading.Lock()
 
 
-def get_pinocchio_model(hand: Hand) -> PinocchioModel:
-    """Return the cached :class:`PinocchioModel` of ``hand`` (built on first use)."""
+def get_pinocchio_model(hand: Hand) -> PinocchioHandModel:
+    """Return the cached :class:`PinocchioHandModel` of ``hand`` (built on first use)."""
     with _CACHE_LOCK:
         entry = _CACHE.get(id(hand))
         if entry is None or entry[0] is not hand:
-            entry = (hand, PinocchioModel(hand))
+            entry = (hand, PinocchioHandModel(hand))
             _CACHE[id(hand)] = entry
         return entry[1]
 
