@@ -55,7 +55,7 @@ def _cold_plan_s(jobs: list[dict]) -> float:
     times = []
     for c in jobs:
         ik._MODEL_CACHE.clear()  # noqa: SLF001 - the baseline rebuilds per grasp on purpose
-        torques._CACHE.clear()  # noqa: SLF001
+        torques._cached_model.cache_clear()  # noqa: SLF001
         t0 = time.perf_counter()
         plan("allegro_right", BOX, c)
         times.append(time.perf_counter() - t0)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -346,6 +348,19 @@ def spec_with(tmp_path, **changes) -> Path:
         else:
             d[k] = v
     return write_spec(tmp_path, d)
+
+
+def test_hands_compare_by_value_so_a_reloaded_spec_is_the_same_hand(tmp_path):
+    # The models built from a hand (Pinocchio's, Drake's) are cached by the hand's value, not its identity.
+    spec = spec_with(tmp_path)
+    a = load_hand(spec)
+    st = spec.stat()
+    os.utime(spec, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # touched: load_hand reads it again
+    b = load_hand(spec)
+    assert b is not a and b == a and hash(b) == hash(a)
+    assert dataclasses.replace(a, tip_radius=0.01) != a
+    c = load_hand(spec_with(tmp_path, tip_radius=0.01))  # the same file, edited
+    assert c.tip_radius == 0.01 and c != a
 
 
 def test_good_single_finger_spec_loads(tmp_path):

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import gc
+import os
+import weakref
+
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 
 from handplan.robot import ik, torques
 from handplan.robot.hands import hand_names, load_hand
@@ -168,3 +173,49 @@ def test_bad_input_raises():
         torques.hold_torques(hand, {}, hand.X_WB, np.zeros((1, 3)), np.zeros((1, 3)), fingers=["pinky"])
     with pytest.raises(HandError, match="joint_99"):
         torques.hold_torques(hand, {"joint_99": 0.0}, hand.X_WB, np.zeros((1, 3)), np.zeros((1, 3)))
+
+
+FINGER_EDU = "package://example-robot-data/robots/finger_edu_description/robots/finger_edu.urdf"
+
+
+def one_finger_spec(path, tip_radius: float = 0.0095, effort: float = 0.36):
+    spec = {
+        "name": "one_finger",
+        "urdf": FINGER_EDU,
+        "base": "fixed",
+        "tip_radius": tip_radius,
+        "fingers": {"f": "finger_tip_link"},
+        "effort_limits": {"default": effort},
+    }
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+def test_a_reloaded_hand_reuses_its_model_and_an_edited_one_gets_its_own(tmp_path):
+    spec = one_finger_spec(tmp_path / "hand.yaml")
+    a = load_hand(spec)
+    pm = torques.get_pinocchio_model(a)
+    st = spec.stat()
+    os.utime(spec, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # touched: a new Hand, the same hand
+    b = load_hand(spec)
+    assert b is not a and torques.get_pinocchio_model(b) is pm
+    c = load_hand(one_finger_spec(spec, effort=0.5))  # edited: another hand, another model
+    pc = torques.get_pinocchio_model(c)
+    assert pc is not pm and pc.hand is c
+    assert all(v == pytest.approx(0.5) for v in pc.limits.values())
+    assert all(v == pytest.approx(0.36) for v in pm.limits.values())
+
+
+def test_the_model_cache_is_bounded(tmp_path):
+    # A batch over many hand specs must not keep every model: the least recently used are dropped.
+    size = torques.PINOCCHIO_CACHE_SIZE
+    hands = [
+        load_hand(one_finger_spec(tmp_path / f"h{k}.yaml", tip_radius=0.001 * (k + 1)))
+        for k in range(size + 1)
+    ]
+    first = weakref.ref(torques.get_pinocchio_model(hands[0]))
+    for hand in hands[1:]:
+        torques.get_pinocchio_model(hand)
+    gc.collect()
+    assert first() is None
+    assert torques.get_pinocchio_model(hands[-1]).hand is hands[-1]

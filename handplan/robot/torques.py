@@ -18,11 +18,12 @@ generalized forces are the wrench the wrist must supply; for a fixed base it is 
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -40,6 +41,7 @@ Array = NDArray[np.float64]
 
 ROOT_JOINT_NAME = "root_joint"  # Pinocchio's name of the added free-flyer
 BASE_DOFS = 6  # free-flyer velocity dimension (linear, angular)
+PINOCCHIO_CACHE_SIZE = 16  # Pinocchio hand models kept per process, least recently used dropped
 
 
 @dataclass(frozen=True)
@@ -166,18 +168,23 @@ class PinocchioHandModel:
         return J[:3] - rx @ J[3:]  # v_C = v_T + ω × r
 
 
-_CACHE: dict[int, tuple[Any, PinocchioHandModel]] = {}
-_CACHE_LOCK = threading.Lock()
+_BUILD_LOCK = threading.Lock()  # one build per hand when threads ask for the same model at once
+
+
+@functools.lru_cache(maxsize=PINOCCHIO_CACHE_SIZE)
+def _cached_model(hand: Hand) -> PinocchioHandModel:
+    return PinocchioHandModel(hand)
 
 
 def get_pinocchio_model(hand: Hand) -> PinocchioHandModel:
-    """Return the cached :class:`PinocchioHandModel` of ``hand`` (built on first use)."""
-    with _CACHE_LOCK:
-        entry = _CACHE.get(id(hand))
-        if entry is None or entry[0] is not hand:
-            entry = (hand, PinocchioHandModel(hand))
-            _CACHE[id(hand)] = entry
-        return entry[1]
+    """Return the cached :class:`PinocchioHandModel` of ``hand`` (built on first use).
+
+    Cached by the hand's value (:attr:`Hand.key <handplan.robot.hands.Hand>`): a spec loaded again
+    unchanged reuses the model; at most ``PINOCCHIO_CACHE_SIZE`` models are kept, least recently used
+    dropped.
+    """
+    with _BUILD_LOCK:
+        return _cached_model(hand)
 
 
 def hold_torques(

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import fnmatch
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +21,19 @@ from handplan.errors import HandError
 from handplan.robot.hands._urdf import JointInfo, resolve_uri, resolved_urdf_xml
 
 EFFORT_DEFAULT_KEY = "default"  # the key of effort_limits / pd_gains that applies to every other joint
+
+
+def _value(x: Any) -> Any:
+    """A hashable form of a Hand field: arrays by shape and numbers, mappings as (key, value) in order."""
+    if isinstance(x, np.ndarray):
+        return (x.shape, tuple(x.ravel().tolist()))
+    if isinstance(x, Mapping):
+        return tuple((k, _value(v)) for k, v in x.items())
+    if isinstance(x, tuple | list):
+        return tuple(_value(v) for v in x)
+    if isinstance(x, Path):
+        return str(x)
+    return x  # str, float, bool, JointInfo (a frozen dataclass of those)
 
 
 def is_glob(key: str) -> bool:
@@ -52,6 +66,9 @@ class Hand:
             for fingers whose spec gives one (flat-pad grippers); empty for spherical tips.
         pd_overrides: joint name, glob pattern or ``default`` -> (kp, kd) gains of the simulation's PD
             actuator, kp [N·m/rad] or [N/m], kd [N·m·s/rad] or [N·s/m]; see :meth:`pd_gains`.
+        key: every field above in a hashable form. Hands compare and hash by it (by value): a spec
+            loaded again unchanged is the same hand, so the per-process caches of the models built from
+            a hand (``functools.lru_cache`` on the hand) reuse them.
     """
 
     name: str
@@ -72,6 +89,17 @@ class Hand:
     root_link: str
     pad_normals: Mapping[str, NDArray[np.float64]]
     pd_overrides: Mapping[str, tuple[float, float]] = field(default_factory=lambda: MappingProxyType({}))
+    key: tuple[Any, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        key = tuple(_value(getattr(self, f.name)) for f in fields(self) if f.name != "key")
+        object.__setattr__(self, "key", key)  # frozen: set once, here
+
+    def __eq__(self, other: object) -> bool:
+        return other is self or (isinstance(other, Hand) and other.key == self.key)
+
+    def __hash__(self) -> int:
+        return hash(self.key)
 
     # ---------------------------------------------------------------------------------------- queries
     @property

@@ -10,6 +10,8 @@ from handplan.errors import HandError
 from handplan.robot.hands._hand import Hand
 from handplan.robot.hands._spec import build_hand
 
+HAND_CACHE_SIZE = 64  # hands load_hand keeps (by spec path, mtime, size); least recently used dropped
+
 
 def robots_dir() -> Path:
     """Return the registry folder holding the hand specs (``<name>.yaml``) and composed URDFs.
@@ -20,7 +22,7 @@ def robots_dir() -> Path:
     return _robots_dir()
 
 
-@functools.cache
+@functools.lru_cache(maxsize=1)  # the folder does not move while the process runs
 def _robots_dir() -> Path:
     try:
         folder = Path(str(importlib.resources.files("handplan.robots")))
@@ -84,6 +86,6 @@ def _spec_path(name_or_path: str | Path) -> Path:
     return p.resolve()
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=HAND_CACHE_SIZE)
 def _load_cached(path: Path, _mtime_ns: int, _size: int) -> Hand:
     return build_hand(path)

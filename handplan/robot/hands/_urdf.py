@@ -42,7 +42,7 @@ def erd_share_dir() -> Path:
     return _erd_share_dir()
 
 
-@functools.cache
+@functools.lru_cache(maxsize=1)  # the installed package does not move while the process runs
 def _erd_share_dir() -> Path:
     candidates: list[Path] = []
     try:
