@@ -21,7 +21,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from handplan import ik, torques  # noqa: E402
+from handplan.robot import ik, torques  # noqa: E402
 from handplan.run.planner import plan  # noqa: E402
 
 BOX = {"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}
