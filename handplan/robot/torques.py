@@ -18,11 +18,12 @@ generalized forces are the wrench the wrist must supply; for a fixed base it is 
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,12 +35,13 @@ from handplan.errors import GraspError, HandError
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand
 
-__all__ = ["PinocchioModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
+__all__ = ["PinocchioHandModel", "TorqueResult", "get_pinocchio_model", "hold_torques"]
 
 Array = NDArray[np.float64]
 
 ROOT_JOINT_NAME = "root_joint"  # Pinocchio's name of the added free-flyer
 BASE_DOFS = 6  # free-flyer velocity dimension (linear, angular)
+PINOCCHIO_CACHE_SIZE = 16  # Pinocchio hand models kept per process, least recently used dropped
 
 
 @dataclass(frozen=True)
@@ -79,7 +81,7 @@ class TorqueResult:
         return float(self.usage[self.worst_joint]) if self.joints else 0.0
 
 
-class PinocchioModel:
+class PinocchioHandModel:
     """A hand's Pinocchio model (free-flyer root) and data, built once per hand.
 
     Attributes:
@@ -166,18 +168,23 @@ class PinocchioModel:
         return J[:3] - rx @ J[3:]  # v_C = v_T + ω × r
 
 
-_CACHE: dict[int, tuple[Any, PinocchioModel]] = {}
-_CACHE_LOCK = threading.Lock()
+_BUILD_LOCK = threading.Lock()  # one build per hand when threads ask for the same model at once
 
 
-def get_pinocchio_model(hand: Hand) -> PinocchioModel:
-    """Return the cached :class:`PinocchioModel` of ``hand`` (built on first use)."""
-    with _CACHE_LOCK:
-        entry = _CACHE.get(id(hand))
-        if entry is None or entry[0] is not hand:
-            entry = (hand, PinocchioModel(hand))
-            _CACHE[id(hand)] = entry
-        return entry[1]
+@functools.lru_cache(maxsize=PINOCCHIO_CACHE_SIZE)
+def _cached_model(hand: Hand) -> PinocchioHandModel:
+    return PinocchioHandModel(hand)
+
+
+def get_pinocchio_model(hand: Hand) -> PinocchioHandModel:
+    """Return the cached :class:`PinocchioHandModel` of ``hand`` (built on first use).
+
+    Cached by the hand's value (:attr:`Hand.key <handplan.robot.hands.Hand>`): a spec loaded again
+    unchanged reuses the model; at most ``PINOCCHIO_CACHE_SIZE`` models are kept, least recently used
+    dropped.
+    """
+    with _BUILD_LOCK:
+        return _cached_model(hand)
 
 
 def hold_torques(
