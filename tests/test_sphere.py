@@ -10,7 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from handplan.core.sphere import circle_points, fibonacci_sphere, tangent_basis
+from handplan.core.sphere import circle_points, fibonacci_sphere, points_on_circle, tangent_basis
 
 PROPERTY = settings(max_examples=60, deadline=None)
 
@@ -67,3 +67,26 @@ def test_tangent_basis_is_orthonormal_and_orthogonal_to_u(u):
     # with u/‖u‖ the columns complete an orthonormal basis of R^k
     full = np.column_stack([u / np.linalg.norm(u), B])
     assert math.isclose(abs(np.linalg.det(full)), 1.0, rel_tol=1e-12)
+
+
+@PROPERTY
+@given(hnp.arrays(np.float64, 3, elements=st.floats(-10.0, 10.0)))
+def test_tangent_basis_in_3d_completes_a_right_handed_frame(u):
+    # (û, b₁, b₂) is a rotation: the friction search's rings and polish simplex are laid out in this frame
+    assume(np.linalg.norm(u) > 1e-3)
+    B = tangent_basis(u)
+    R = np.column_stack([u / np.linalg.norm(u), B])
+    assert np.allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert math.isclose(np.linalg.det(R), 1.0, rel_tol=1e-12)
+    assert np.allclose(np.cross(R[:, 0], R[:, 1]), R[:, 2], atol=1e-12)
+
+
+def test_points_on_circle_lie_on_the_circle_of_the_pair_at_their_angles():
+    e1 = np.array([1.0, 2.0, 2.0]) / 3.0
+    e2 = np.array([2.0, 1.0, -2.0]) / 3.0  # e1·e2 = 0
+    th = np.array([0.0, 0.3, math.pi / 2, 2.0, -1.0])
+    P = points_on_circle(e1, e2, th)
+    assert P.shape == (5, 3)
+    assert np.allclose(np.linalg.norm(P, axis=1), 1.0, atol=1e-12)
+    assert np.allclose(P @ np.cross(e1, e2), 0.0, atol=1e-12)  # in the plane of the pair
+    assert np.allclose(np.arctan2(P @ e2, P @ e1), np.arctan2(np.sin(th), np.cos(th)), atol=1e-12)

@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from handplan._pydrake import pydrake as _drake
 from handplan.core._arrays import readonly as _readonly
+from handplan.core.sphere import fibonacci_sphere, points_on_circle, tangent_basis
 from handplan.core.statics import (
     EQUILIBRIUM_TOL,
     AttitudeResult,
@@ -571,11 +572,6 @@ def _check_solver(solver: Any) -> str:
     return str(solver)
 
 
-def _frozen(a: Array) -> Array:
-    a.setflags(write=False)
-    return a
-
-
 def solve_contact_forces(
     grasp: Grasp,
     gravity_dir: ArrayLike,
@@ -629,15 +625,15 @@ def solve_contact_forces(
         prob = _Problem.build(grasp, mu_, caps)
         b, _ = prob.rhs(g)
         return _package(prob, g, _clarabel(prob, b), f"clarabel (fallback: dual_newton {_fail_reason(code)})")
-    g = _frozen(g)
-    caps_ro = None if caps is None else _frozen(caps)
+    g = _readonly(g, copy=False)
+    caps_ro = None if caps is None else _readonly(caps, copy=False)
     if status == K.OPTIMAL:
         return FrictionSolution(
             True,
-            _frozen(f),
-            _frozen(fn),
-            _frozen(ft),
-            _frozen(use),
+            _readonly(f, copy=False),
+            _readonly(fn, copy=False),
+            _readonly(ft, copy=False),
+            _readonly(use, copy=False),
             cost,
             None,
             "dual_newton",
@@ -646,7 +642,7 @@ def solve_contact_forces(
             caps_ro,
             it,
             res,
-            _frozen(lam),
+            _readonly(lam, copy=False),
         )
     if status == K.INFEASIBLE:
         reason, solver_name = _certificate_reason(grasp, mu_, caps, lam), "dual_newton"
@@ -654,10 +650,10 @@ def solve_contact_forces(
         reason, solver_name = _unbalanced_reason(grasp, g, mom), "equilibrium check"
     return FrictionSolution(
         False,
-        _frozen(f),
-        _frozen(fn),
-        _frozen(ft),
-        _frozen(use),
+        _readonly(f, copy=False),
+        _readonly(fn, copy=False),
+        _readonly(ft, copy=False),
+        _readonly(use, copy=False),
         math.inf,
         reason,
         solver_name,
@@ -670,15 +666,6 @@ def solve_contact_forces(
 
 
 # ------------------------------------------------------------------------------------------ attitude
-
-
-def _fibonacci_sphere(k: int) -> Array:
-    """(k, 3) nearly uniform unit directions (the Fibonacci lattice)."""
-    i = np.arange(k) + 0.5
-    z = 1.0 - 2.0 * i / k
-    rho = np.sqrt(1.0 - z * z)
-    phi = math.pi * (3.0 - math.sqrt(5.0)) * i
-    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
 
 
 def _search_circle(grasp: Grasp) -> tuple[Array, Array] | None:
@@ -700,7 +687,7 @@ def _search_circle(grasp: Grasp) -> tuple[Array, Array] | None:
 @functools.lru_cache(maxsize=8)
 def _sphere_grid(k: int) -> tuple[Array, NDArray[np.int64]]:
     """The Fibonacci grid (k, 3) and, per point, the nearest earlier point (−1 for the first): warm starts."""
-    grid = _fibonacci_sphere(k)
+    grid = fibonacci_sphere(k)
     C = grid @ grid.T  # (k, k) cosines
     C[np.triu_indices(k)] = -np.inf
     parent = np.argmax(C, axis=1).astype(np.int64)
@@ -805,24 +792,11 @@ def _circle_tangent(g: Array, circle: tuple[Array, Array]) -> Array:
     return -(g @ e2) * e1 + (g @ e1) * e2
 
 
-def _on_circle(circle: tuple[Array, Array], th: Array) -> Array:
-    """(k, d) points of the circle at angles th [rad] from its first axis."""
-    return np.cos(th)[:, None] * circle[0] + np.sin(th)[:, None] * circle[1]
-
-
 def _tangent_gradient(g: Array, grad: Array, circle: tuple[Array, Array] | None) -> Array:
     if circle is None:
         return grad - (grad @ g) * g
     t = _circle_tangent(g, circle)
     return (grad @ t) * t
-
-
-def _tangent_basis(g: Array) -> tuple[Array, Array]:
-    """Two unit vectors that, with the unit vector g, make a right-handed orthonormal frame."""
-    a = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    t1 = a - (a @ g) * g
-    t1 /= np.linalg.norm(t1)
-    return t1, np.cross(g, t1)
 
 
 def _retract(g: Array, circle: tuple[Array, Array] | None) -> Array:
@@ -901,7 +875,7 @@ def _crease_search(
             break
         grads = [_tangent_gradient(g, ev.gradient(g, lam0), circle)]
         if circle is None:
-            t1, t2 = _tangent_basis(g)
+            t1, t2 = tangent_basis(g).T
             dirs = np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2
         else:
             t = _circle_tangent(g, circle)
@@ -1049,7 +1023,7 @@ def optimal_attitude_friction(
     if circle is None:
         grid, parent = _sphere_grid(k)
     else:
-        grid = _on_circle(circle, 2.0 * math.pi * np.arange(k) / k)
+        grid = points_on_circle(*circle, 2.0 * math.pi * np.arange(k) / k)
         parent = np.arange(-1, k - 1, dtype=np.int64)
     grid_cost, grid_lam = ev.batch(np.ascontiguousarray(grid), parent)
     G, costs, lams = (
@@ -1111,7 +1085,7 @@ def _simplex_polish(
     from scipy.optimize import minimize
 
     if circle is None:
-        T = np.stack(_tangent_basis(g))
+        T = tangent_basis(g).T
     else:
         T = _circle_tangent(g, circle)[None, :]
 
@@ -1144,7 +1118,7 @@ def _rings(g: Array, circle: tuple[Array, Array] | None) -> Array:
     """The direction g and rings of CAP_RING_RADII_RAD around it (CAP_RING_POINTS each; ± on a circle)."""
     out = [g]
     if circle is None:
-        t1, t2 = _tangent_basis(g)
+        t1, t2 = tangent_basis(g).T
         ang = 2.0 * math.pi * np.arange(CAP_RING_POINTS) / CAP_RING_POINTS
         for r in CAP_RING_RADII_RAD:
             ring = math.cos(r) * g + math.sin(r) * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
@@ -1188,8 +1162,10 @@ class _Ascent:
 def _ascent_seeds(circle: tuple[Array, Array] | None) -> Array:
     """Spread directions such that every open hemisphere (half-circle) holds one."""
     if circle is None:
-        return _fibonacci_sphere(ASCENT_SEEDS_SPHERE)
-    return _on_circle(circle, 2.0 * math.pi * (np.arange(ASCENT_SEEDS_CIRCLE) + 0.5) / ASCENT_SEEDS_CIRCLE)
+        return fibonacci_sphere(ASCENT_SEEDS_SPHERE)
+    return points_on_circle(
+        *circle, 2.0 * math.pi * (np.arange(ASCENT_SEEDS_CIRCLE) + 0.5) / ASCENT_SEEDS_CIRCLE
+    )
 
 
 def _ascent_search(ev: _Evaluator, pair: Array, circle: tuple[Array, Array] | None) -> _Ascent:
