@@ -165,5 +165,5 @@ def test_a_layer_imports_only_the_layers_below_it():
 def test_the_analysis_sees_imports():
     # the checks above are only as good as the import reader: it must find known edges
     assert "handplan.core.statics" in GRAPH["handplan.run.planner"]
-    assert "handplan.errors" in GRAPH["handplan.core.statics"]
+    assert "handplan.errors" in GRAPH["handplan.core.statics.grasp"]
     assert len(MODULES) >= 20

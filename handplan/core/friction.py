@@ -49,12 +49,12 @@ from handplan.core.statics import (
     EQUILIBRIUM_TOL,
     AttitudeResult,
     Grasp,
-    _unit_gravity_dir,
     forces_push,
     grasp_matrix,
     paper_angles,
     rotation_gravity_down,
     theorem_gravity_dir,
+    unit_gravity_dir,
 )
 from handplan.errors import GraspError
 
@@ -602,9 +602,9 @@ def solve_contact_forces(
     caps = _check_caps(max_normal_force, grasp.n)
     if solver == "clarabel":
         prob = _Problem.build(grasp, mu_, caps)
-        return _solve(prob, _unit_gravity_dir(grasp, gravity_dir), solver)
+        return _solve(prob, unit_gravity_dir(grasp, gravity_dir), solver)
     normals = _check_normals(grasp)
-    g = _unit_gravity_dir(grasp, gravity_dir)
+    g = unit_gravity_dir(grasp, gravity_dir)
     K = _kernels()
     W = grasp.weight
     capped = caps is not None

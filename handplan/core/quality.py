@@ -41,7 +41,7 @@ from handplan.core.friction import (
     _Problem,
     solve_contact_forces,
 )
-from handplan.core.statics import Grasp, _unit_gravity_dir
+from handplan.core.statics import Grasp, unit_gravity_dir
 from handplan.errors import GraspError
 
 __all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_quality", "weight_margin"]
@@ -243,7 +243,7 @@ def weight_margin(
     caps = _check_caps(max_normal_force, grasp.n)
     if caps is None:
         raise GraspError("max_normal_force is required for the weight margin: a positive cap [N]")
-    g = _unit_gravity_dir(grasp, gravity_dir)
+    g = unit_gravity_dir(grasp, gravity_dir)
     unit = grasp.with_mass(1.0 / grasp.gravity)  # weight 1 N: the scaled problem in newtons
     prob = _Problem.build(unit, mu_, None)
     n, d = grasp.n, grasp.dim
