@@ -241,12 +241,14 @@ def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
 
 def test_cost_gradient_is_the_dual_multiplier() -> None:
     """∂V/∂ĝ from the dual equals a central finite difference of the optimal cost."""
-    from handplan.core.friction import _dual_newton, _Evaluator, _Problem
+    from handplan.core.friction._evaluator import Evaluator
+    from handplan.core.friction.cones import ConeProblem
+    from handplan.core.friction.solve import dual_newton
 
     grasp = random_grasp(3, 4)
     mu = 0.6
-    prob = _Problem.build(grasp, mu, None)
-    ev = _Evaluator(prob, "auto")
+    prob = ConeProblem.build(grasp, mu, None)
+    ev = Evaluator(prob, "auto")
     rng = np.random.default_rng(1)
     checked = 0
     for _ in range(20):
@@ -263,8 +265,8 @@ def test_cost_gradient_is_the_dual_multiplier() -> None:
             e = np.zeros(3)
             e[k] = h
             # V as a function of the unnormalized rhs −m g [ĝ; 0], differenced directly
-            cost_p = float((_dual_newton(prob, prob.rhs(g + e)[0]).x ** 2).sum()) * grasp.weight**2
-            cost_m = float((_dual_newton(prob, prob.rhs(g - e)[0]).x ** 2).sum()) * grasp.weight**2
+            cost_p = float((dual_newton(prob, prob.rhs(g + e)[0]).x ** 2).sum()) * grasp.weight**2
+            cost_m = float((dual_newton(prob, prob.rhs(g - e)[0]).x ** 2).sum()) * grasp.weight**2
             fd = (cost_p - cost_m) / (2 * h)
             assert grad[k] == pytest.approx(fd, rel=1e-4, abs=1e-6 * grasp.weight**2)
         checked += 1

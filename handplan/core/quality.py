@@ -33,12 +33,10 @@ from numpy.typing import ArrayLike, NDArray
 from handplan._pydrake import pydrake as _drake
 from handplan.core._arrays import readonly as _readonly
 from handplan.core.friction import (
-    CLARABEL_MAX_ITER,
-    CLARABEL_TOL,
-    _check_caps,
-    _check_mu,
-    _contact_frames,
-    _Problem,
+    ConeProblem,
+    check_caps,
+    check_mu,
+    clarabel_options,
     solve_contact_forces,
 )
 from handplan.core.statics import Grasp, unit_gravity_dir
@@ -92,13 +90,12 @@ def primitive_wrenches(
     Edge j of cone i is f_ij = −n_i + μ (cos θ_j t1_i + sin θ_j t2_i), θ_j = 2πj/k (in 2D the two edges
     −n_i ± μ t_i); the edges lie on the cone, so the pyramid is inscribed in it.
     """
-    mu = _check_mu(mu)
+    mu = check_mu(mu)
     if grasp.normals is None:
         raise GraspError("the ε metric needs the contact normals: build the Grasp with normals")
-    _Problem.build(grasp, mu, None)  # validates the normals' sides
+    R = ConeProblem.build(grasp, mu, None).R  # (n, d, d): columns −n, t1(, t2); checks the normals' sides
     p, d = grasp.contacts, grasp.dim
     L = _length(grasp, length_scale_m)
-    R = _contact_frames(grasp.normals)  # (n, d, d): columns −n, t1(, t2)
     if d == 2:
         dirs = np.array([[1.0, 1.0], [1.0, -1.0]]) if mu > 0 else np.array([[1.0, 0.0]])
         dirs = dirs * np.array([1.0, mu])
@@ -148,7 +145,7 @@ def epsilon_quality(
 
     if grasp.dim == 3 and (not isinstance(k, (int, np.integer)) or k < 3):
         raise GraspError(f"k must be an integer ≥ 3 (edges of each friction pyramid), got {k!r}")
-    mu_ = _check_mu(mu)
+    mu_ = check_mu(mu)
     L = _length(grasp, length_scale_m)
     w = primitive_wrenches(grasp, mu_, k, L)
     w = np.unique(w, axis=0)
@@ -233,19 +230,15 @@ def weight_margin(
         A :class:`WeightMargin`.
     """
     solvers = _drake("solvers")
-    ClarabelSolver, MathematicalProgram, SolverOptions = (
-        solvers.ClarabelSolver,
-        solvers.MathematicalProgram,
-        solvers.SolverOptions,
-    )
+    ClarabelSolver, MathematicalProgram = solvers.ClarabelSolver, solvers.MathematicalProgram
 
-    mu_ = _check_mu(mu)
-    caps = _check_caps(max_normal_force, grasp.n)
+    mu_ = check_mu(mu)
+    caps = check_caps(max_normal_force, grasp.n)
     if caps is None:
         raise GraspError("max_normal_force is required for the weight margin: a positive cap [N]")
     g = unit_gravity_dir(grasp, gravity_dir)
     unit = grasp.with_mass(1.0 / grasp.gravity)  # weight 1 N: the scaled problem in newtons
-    prob = _Problem.build(unit, mu_, None)
+    prob = ConeProblem.build(unit, mu_, None)
     n, d = grasp.n, grasp.dim
     b, reason = prob.rhs(g)
     nan = _readonly(np.full((n, d), np.nan))
@@ -265,11 +258,7 @@ def weight_margin(
         else:
             prog.AddLorentzConeConstraint(np.eye(d) * np.r_[mu_, np.ones(d - 1)], np.zeros(d), xi)
     prog.AddLinearCost(t)
-    options = SolverOptions()
-    for key in ("tol_gap_abs", "tol_gap_rel", "tol_feas", "tol_ktratio"):
-        options.SetOption(ClarabelSolver.id(), key, CLARABEL_TOL)
-    options.SetOption(ClarabelSolver.id(), "max_iter", CLARABEL_MAX_ITER)
-    res = ClarabelSolver().Solve(prog, None, options)
+    res = ClarabelSolver().Solve(prog, None, clarabel_options())
     if not res.is_success() or res.GetSolution(t) <= 0.0:
         why = solve_contact_forces(grasp, g, mu_).reason or f"Clarabel: {res.get_solution_result().name}"
         return WeightMargin(0.0, 0.0, False, (), nan, _readonly(g), mu_, _readonly(caps), why)

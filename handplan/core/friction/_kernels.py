@@ -1,14 +1,19 @@
 """Compiled kernels of handplan.core.friction: the dual Newton method on plain float64 arrays.
 
-Imported lazily by :mod:`handplan.core.friction` on the first solve (importing numba costs ~0.25 s). The kernels
-are ``numba.njit(cache=True)``: the first call in a fresh environment compiles them (a few seconds) and
-writes the machine code to ``__pycache__``; later processes load it. Without numba the same functions run as
-plain (slow) Python, so the package still works.
+Imported lazily (:mod:`handplan.core.friction._compiled`) on the first solve (importing numba costs ~0.25 s).
+The kernels are ``numba.njit(cache=True)``: the first call in a fresh environment compiles them (a few
+seconds) and writes the machine code to ``__pycache__`` next to this file; later processes load it. Without
+numba the same functions run as plain (slow) Python, so the package still works.
 
-Conventions (see handplan.core.friction): contact coordinates x_i = R_iᵀ f_i / (m g) with R_i's columns the push
-direction −n_i and the tangents; the scaled equilibrium A x = b with A's blocks A3[i] (m, d), m = 3 (2D) or
-6 (3D); the cone {(s, t): ‖t‖ ≤ μ s}, optionally s ≤ cap_i. All tolerances arrive in ``prm`` (indices P_*)
-so that changing a constant in friction.py never leaves a stale compiled kernel.
+They stay in this one file on purpose: numba invalidates a cached function when *its own* file changes, not
+when a jitted function it calls in another file does, so kernels spread over files could keep running
+stale code after an edit.
+
+Conventions (see handplan.core.friction.cones): contact coordinates x_i = R_iᵀ f_i / (m g) with R_i's columns
+the push direction −n_i and the tangents; the scaled equilibrium A x = b with A's blocks A3[i] (m, d), m = 3
+(2D) or 6 (3D); the cone {(s, t): ‖t‖ ≤ μ s}, optionally s ≤ cap_i. All tolerances arrive in ``prm``
+(indices P_*, filled by handplan.core.friction.solve.newton_params) so that changing a constant in Python
+never leaves a stale compiled kernel.
 
 Status codes: OPTIMAL, INFEASIBLE (λ holds the unit Farkas direction), FAILED (``code`` says why),
 UNBALANCED (two contacts in 3D: gravity has a moment about the contact line; ``moment`` is returned).
@@ -37,7 +42,7 @@ except ImportError:  # pragma: no cover - numba missing: plain Python (correct, 
 OPTIMAL, INFEASIBLE, FAILED, UNBALANCED = 0, 1, 2, 3
 FAIL_NONE, FAIL_SINGULAR, FAIL_LINESEARCH, FAIL_MAXITER = 0, 1, 2, 3
 
-# indices into the parameter vector prm (filled by handplan.core.friction._params)
+# indices into the parameter vector prm (filled by handplan.core.friction.solve.newton_params)
 (
     P_TOL,
     P_MAX_ITER,
@@ -199,7 +204,7 @@ def _chol_inverse(L, out, m):  # noqa: ANN001, ANN202
 def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001, ANN202
     """X = Π_K(Aᵀλ) (n, d) and its Jacobian blocks J (n, d, d); returns (⟨v, x⟩, ‖x‖², σ bound).
 
-    Projection of v_i = (s, t) onto {‖t‖ ≤ μ s} (then onto s ≤ cap when exceeded); see friction.py.
+    Projection of v_i = (s, t) onto {‖t‖ ≤ μ s} (then onto s ≤ cap when exceeded); see cones.py.
     """
     n, m, d = A3.shape
     vp = 0.0
