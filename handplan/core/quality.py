@@ -39,7 +39,7 @@ from handplan.core.friction import (
     clarabel_options,
     solve_contact_forces,
 )
-from handplan.core.statics import Grasp, unit_gravity_dir
+from handplan.core.statics import Grasp, check_positive, unit_gravity_dir
 from handplan.errors import GraspError
 
 __all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_quality", "weight_margin"]
@@ -117,13 +117,7 @@ def primitive_wrenches(
 def _length(grasp: Grasp, length_scale_m: float | None) -> float:
     if length_scale_m is None:
         return float(np.linalg.norm(grasp.contacts, axis=1).max())
-    try:
-        L = float(length_scale_m)
-    except (TypeError, ValueError):
-        raise GraspError(f"length_scale_m must be a positive length [m], got {length_scale_m!r}") from None
-    if not math.isfinite(L) or L <= 0.0:
-        raise GraspError(f"length_scale_m must be a positive length [m], got {length_scale_m!r}")
-    return L
+    return check_positive("length_scale_m", length_scale_m, "m")
 
 
 def epsilon_quality(

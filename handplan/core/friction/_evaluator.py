@@ -32,10 +32,11 @@ class Evaluator:
         self.W2 = prob.grasp.weight**2
         self.lam: Array | None = None  # the last optimal dual
         self.evaluations = 0
-        self.K = None if solver == "clarabel" else kernels()
+        self.K = None if solver == "clarabel" else kernels()  # the compiled kernels (None: Clarabel only)
         self._lam_t = np.empty(prob.wdim)
-        self._capped = prob.caps is not None
-        self._rank_def = prob.grasp.rank_deficient
+        # the kernels' arguments before and after the direction(s): the prepared grasp, then μ and caps
+        self._grasp_args = (prob.A3, prob.AAt_inv, prob.y_arr, prob.grasp.rank_deficient)
+        self._cone_args = (prob.mu, prob.caps_arr, prob.caps is not None)
 
     def cost(self, g: Array) -> tuple[float, Array | None]:
         """(V(g) [N²], λ or None); keeps λ as the next warm start when g is feasible."""
@@ -43,23 +44,11 @@ class Evaluator:
         if self.K is None:
             sol = solve_problem(self.prob, g, self.solver)
             return sol.cost, None
-        P, K = self.prob, self.K
+        K = self.K
         warm = self.lam is not None
         lam = self._lam_t
-        st, c, _ = K.solve_at(
-            P.A3,
-            P.AAt_inv,
-            P.y_arr,
-            self._rank_def,
-            g,
-            P.mu,
-            P.caps_arr,
-            self._capped,
-            self.lam if warm else lam,
-            warm,
-            PARAMS,
-            lam,
-        )
+        lam0 = self.lam if warm else lam
+        st, c, _ = K.solve_at(*self._grasp_args, g, *self._cone_args, lam0, warm, PARAMS, lam)
         if st == K.FAILED:  # rare (degenerate duals at the edge of the feasible attitudes): Clarabel decides
             return solve_problem(self.prob, g, "clarabel").cost, None
         if st != K.OPTIMAL:
@@ -74,26 +63,11 @@ class Evaluator:
         lam = np.zeros((B, self.prob.wdim))
         if self.K is None:
             return np.array([solve_problem(self.prob, g, self.solver).cost for g in G]), lam
-        P, K = self.prob, self.K
+        K = self.K
         cost = np.empty(B)
         status = np.empty(B, dtype=np.int64)
         iters = np.empty(B, dtype=np.int64)
-        K.solve_batch(
-            P.A3,
-            P.AAt_inv,
-            P.y_arr,
-            self._rank_def,
-            G,
-            P.mu,
-            P.caps_arr,
-            self._capped,
-            parent,
-            PARAMS,
-            cost,
-            lam,
-            status,
-            iters,
-        )
+        K.solve_batch(*self._grasp_args, G, *self._cone_args, parent, PARAMS, cost, lam, status, iters)
         cost *= self.W2
         for i in np.flatnonzero(status == K.FAILED):  # rare: Clarabel decides (no dual: λ stays 0)
             cost[i] = solve_problem(self.prob, G[i], "clarabel").cost

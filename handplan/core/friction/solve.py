@@ -239,39 +239,16 @@ def solve_contact_forces(
         )
     g = readonly(g, copy=False)
     caps_ro = None if caps is None else readonly(caps, copy=False)
+    f, fn, ft, use = (readonly(a, copy=False) for a in (f, fn, ft, use))  # the kernel's fresh arrays, frozen
     if status == K.OPTIMAL:
+        dual = readonly(lam, copy=False)
         return FrictionSolution(
-            True,
-            readonly(f, copy=False),
-            readonly(fn, copy=False),
-            readonly(ft, copy=False),
-            readonly(use, copy=False),
-            cost,
-            None,
-            "dual_newton",
-            g,
-            mu_,
-            caps_ro,
-            it,
-            res,
-            readonly(lam, copy=False),
+            True, f, fn, ft, use, cost, None, "dual_newton", g, mu_, caps_ro, it, res, dual
         )
     if status == K.INFEASIBLE:
         reason, solver_name = certificate_reason(grasp, mu_, caps, lam), "dual_newton"
     else:
         reason, solver_name = unbalanced_reason(grasp, g, mom), "equilibrium check"
     return FrictionSolution(
-        False,
-        readonly(f, copy=False),
-        readonly(fn, copy=False),
-        readonly(ft, copy=False),
-        readonly(use, copy=False),
-        math.inf,
-        reason,
-        solver_name,
-        g,
-        mu_,
-        caps_ro,
-        it,
-        math.nan,
+        False, f, fn, ft, use, math.inf, reason, solver_name, g, mu_, caps_ro, it, math.nan
     )

@@ -32,6 +32,7 @@ from handplan.core.statics.grasp import (
     DEFAULT_GRAVITY,
     EQUILIBRIUM_TOL,
     Grasp,
+    check_positive,
     grasp_matrix,
     unit_gravity_dir,
 )
@@ -54,6 +55,7 @@ __all__ = [
     "AttitudeResult",
     "BatchAttitude",
     "Grasp",
+    "check_positive",
     "contact_force_cost",
     "contact_force_cost_batch",
     "equilibrium_residual",

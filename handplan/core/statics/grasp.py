@@ -41,14 +41,15 @@ COLLINEAR_SCREEN = 1e-6  # e₂/tr² above this is certainly not collinear; belo
 Array = NDArray[np.float64]
 
 
-def check_positive(name: str, value: Any) -> float:
-    """``value`` as a float; GraspError naming ``name`` unless it is a positive finite number."""
+def check_positive(name: str, value: Any, unit: str = "") -> float:
+    """``value`` as a float; GraspError naming ``name`` (and ``unit``) unless it is a positive finite number."""
+    what = f"{name} must be a positive finite number{f' [{unit}]' if unit else ''}, got {value!r}"
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise GraspError(f"{name} must be a positive finite number, got {value!r}") from None
+        raise GraspError(what) from None
     if not math.isfinite(x) or x <= 0.0:
-        raise GraspError(f"{name} must be a positive finite number, got {value!r}")
+        raise GraspError(what)
     return x
 
 
