@@ -1,7 +1,10 @@
-"""The math core: numpy and numba only, no Drake, Pinocchio or meshcat.
+"""The math core: numpy, scipy and numba; no Pinocchio or meshcat, and Drake only as pydrake.solvers (Clarabel, lazily).
 
-- :mod:`~handplan.core.statics` — grasps, the closed-form optimal attitude (the theorem), batched;
-- :mod:`~handplan.core.friction` — friction cones, the contact-force solve and the attitude search;
+- :mod:`~handplan.core.statics` — grasps, the closed-form optimal attitude (the theorem), batched (a package:
+  grasp, theorem, orientation, batch);
+- :mod:`~handplan.core.friction` — friction cones, the contact-force solve and the attitude search (a
+  package: cones, solve, clarabel, solution, search, and the numba kernels);
+- :mod:`~handplan.core.attitude` — ``optimal_attitude``: the theorem, or the search with friction;
 - :mod:`~handplan.core.quality` — the Ferrari–Canny ε and the weight margin;
 - :mod:`~handplan.core.paper` — the seed paper's cases and its errata, checked;
 - :mod:`~handplan.core.sphere` — points on the sphere and circle, tangent bases (the direction searches' grids).
