@@ -88,7 +88,7 @@ def test_cost_map_minimum_is_the_theorems_attitude(result):
 def test_two_contacts_leave_most_attitudes_blank():
     p = np.array([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]])
     grasp = statics.Grasp(p, mass=0.1)
-    g = statics.theorem_gravity_dir_O(grasp)
+    g = statics.theorem_gravity_dir(grasp)
     r = PlanResult(
         status="ok",
         contacts_O=p,
@@ -109,7 +109,7 @@ def test_two_contacts_leave_most_attitudes_blank():
 def test_2d_grasp_gets_a_curve_whose_minimum_is_the_theorem():
     p = np.array([[0.04, -0.01], [-0.02, -0.03], [-0.01, 0.03]]) + [0.0, -0.02]
     grasp = statics.Grasp(p, mass=0.3)
-    g = statics.theorem_gravity_dir_O(grasp)
+    g = statics.theorem_gravity_dir(grasp)
     r = PlanResult(
         status="ok",
         contacts_O=p,
