@@ -205,7 +205,7 @@ def test_dae_links_are_drawn_as_their_meshes_and_coloured_too():
     import pinocchio as pin
     import trimesh
 
-    from handplan.review.scene import _package_dirs
+    from handplan.review.scene._hand import package_dirs
 
     result = panda_pinch_result()
     page, info = scene_page(result)
@@ -213,7 +213,7 @@ def test_dae_links_are_drawn_as_their_meshes_and_coloured_too():
     use = result.torque_usage
     urdf = str(result.hand_urdf)
     model = pin.buildModelFromUrdf(urdf)
-    dirs = _package_dirs(result)
+    dirs = package_dirs(result)
     collision = {
         g.name.rsplit("_", 1)[0]: g.meshPath
         for g in pin.buildGeomFromUrdf(
