@@ -19,6 +19,7 @@ from handplan.review.scene import write_scene_html
 pytestmark = pytest.mark.slow
 SIZE = (960, 640)
 DIFF_LEVEL = 40  # a pixel differs when a channel differs by more than this [0–255]
+HAND_HEIGHT_SHARE = 0.6  # the hand's picture spans at least this share of the scene's height [-]
 
 
 def _png_rgb(path: Path) -> np.ndarray:
@@ -51,10 +52,16 @@ def pages(tmp_path_factory):
     }
 
 
-def test_scene_draws_the_hand_and_logs_no_errors(browser, pages):
+@pytest.fixture(scope="module")
+def renders(browser, pages):
     d = pages["dir"]
-    full = render(browser, pages["full"], d / "full.png", size=SIZE)
-    bare = render(browser, pages["no_hand"], d / "bare.png", size=SIZE)
+    return render(browser, pages["full"], d / "full.png", size=SIZE), render(
+        browser, pages["no_hand"], d / "bare.png", size=SIZE
+    )
+
+
+def test_scene_draws_the_hand_and_logs_no_errors(renders):
+    full, bare = renders
     assert full.errors == [] and bare.errors == [], full.errors + bare.errors
     a, b = _centre(_png_rgb(full.png)), _centre(_png_rgb(bare.png))
     differs = (np.abs(a - b) > DIFF_LEVEL).any(axis=-1)
@@ -88,3 +95,18 @@ def test_console_errors_are_caught(browser, tmp_path):
     assert any("boom" in t for t in texts), texts
     assert any("undefinedFunction" in t for t in texts), texts
     assert any("missing.png" in t for t in texts), texts
+
+
+def test_the_scene_opens_with_the_hand_filling_the_view(renders):
+    """Issue 12: the picture opens on the grasp, not on the floor with the hand small in the middle.
+
+    Both pages frame the same (the framing does not depend on show_hand), so the pixels that differ are
+    the hand's picture: it spans most of the picture's height.
+    """
+    full, bare = renders
+    differs = (np.abs(_png_rgb(full.png).astype(int) - _png_rgb(bare.png).astype(int)) > DIFF_LEVEL).any(
+        axis=-1
+    )
+    rows = np.flatnonzero(differs.any(axis=1))
+    span = (rows.max() - rows.min() + 1) / differs.shape[0]
+    assert span >= HAND_HEIGHT_SHARE, f"the hand spans {span:.0%} of the picture's height"

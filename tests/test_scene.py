@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 import re
 import select
 import signal
@@ -103,9 +104,9 @@ def test_object_is_the_box_at_X_WO(result, scene):
     X_viewer = _shift(nodes) @ _matrix(obj["set_transform"])
     X_WO = np.asarray(result.X_WO)
     np.testing.assert_allclose(np.linalg.inv(_shift(nodes)) @ X_viewer, X_WO, atol=1e-6)
-    # the camera's orbit centre (the viewer origin) is the COM
-    com_W = X_WO[:3, :3] @ np.asarray(result.com_O) + X_WO[:3, 3]
-    np.testing.assert_allclose(_shift(nodes)[:3, 3], -com_W, atol=1e-9)
+    # the camera's orbit centre (the viewer origin) is the target SceneInfo names; where it lies, and that
+    # the opening view shows the grasp, is test_the_scene_opens_framed_on_the_object_and_the_hand's
+    np.testing.assert_allclose(_shift(nodes)[:3, 3], -np.asarray(info.target_W), atol=1e-12)
 
 
 def test_one_arrow_per_contact_of_length_f_times_scale_along_f(result, scene):
@@ -245,6 +246,127 @@ def test_force_scale_is_round_and_bounds_the_longest_arrow():
         mantissa = s / 10 ** np.floor(np.log10(s))
         assert min(abs(mantissa - m) for m in (1, 2, 2.5, 5)) < 1e-9
         assert f * s <= 0.06 + 1e-12 and f * s > 0.06 / 2.5 - 1e-12
+
+
+CAMERA_NODE = "/Cameras/default/rotated/<object>"  # meshcat's default camera, in a y-up frame
+FRAME_FILL = 0.75  # the framed geometry spans at least this share of the view's width or height [-]
+FRAME_CENTRING = 0.1  # and its picture's centre is this near the view's centre [share of the half-view]
+
+
+def _meshcat_fov_deg() -> float:
+    """The vertical field of view of meshcat's default camera, read from its viewer code."""
+    import meshcat
+
+    js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
+    found = re.search(r"PerspectiveCamera\((\d+(?:\.\d+)?),1,\.01,", js)
+    assert found, "meshcat's default camera is no longer PerspectiveCamera(fov, 1, .01, ...)"
+    return float(found.group(1))
+
+
+def _in_W(nodes, path) -> np.ndarray:
+    """The pose in W of a node below /meshcat/handplan: its transform and its ancestors', not the root shift."""
+    X = np.eye(4)
+    parts = path[len(PREFIX + "handplan/") :].split("/")
+    for k in range(1, len(parts) + 1):
+        cmds = nodes.get(PREFIX + "handplan/" + "/".join(parts[:k]), {})
+        if "set_transform" in cmds:
+            X = X @ _matrix(cmds["set_transform"])
+    return X
+
+
+def _drawn_points_W(nodes, links=None) -> np.ndarray:
+    """What the page draws of the object, the hand and the arrows, (k, 3) in W [m], decoded from its commands.
+
+    The box's corners, every vertex of the hand's meshes (or of the links named ``links`` only) and both
+    ends of every arrow.
+    """
+    import io
+
+    import trimesh
+
+    obj = nodes[PREFIX + NODES["object"]]
+    g = _geometry(obj["set_object"])
+    assert g["type"] == "BoxGeometry"
+    half = 0.5 * np.array([g["width"], g["height"], g["depth"]])
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    X = _in_W(nodes, PREFIX + NODES["object"])
+    chunks = [corners @ X[:3, :3].T + X[:3, 3]]
+    visuals = PREFIX + NODES["hand"] + "/visuals/"
+    for path, cmds in nodes.items():
+        if not (path.startswith(visuals) and "set_object" in cmds):
+            continue
+        if links is not None and not path[len(visuals) :].startswith(links):
+            continue
+        geom = _geometry(cmds["set_object"])
+        raw = geom["data"]
+        mesh = trimesh.load(
+            io.BytesIO(bytes(getattr(raw, "data", raw))), file_type=geom["format"], force="mesh"
+        )
+        X = _in_W(nodes, path)
+        chunks.append(np.asarray(mesh.vertices) @ X[:3, :3].T + X[:3, 3])
+    for path in nodes:
+        if re.fullmatch(
+            re.escape(PREFIX + NODES["forces"]) + r"/[^/]+|" + re.escape(PREFIX + NODES["weight"]), path
+        ):
+            X = _in_W(nodes, path)
+            length = sum(
+                _geometry(nodes[f"{path}/{part}"]["set_object"])["height"] for part in ("shaft", "head")
+            )
+            chunks.append(np.array([X[:3, 3], X[:3, 3] + length * X[:3, 1]]))
+    return np.vstack(chunks)
+
+
+def _picture(nodes, p_W, fov_deg):
+    """Where points (k, 3) in W appear in the opening view: (x, y) as shares of the half-view (|·| ≤ 1 seen).
+
+    The camera looks at the viewer's origin (the orbit centre), which is W's point −shift; three.js keeps
+    its up vector, the rotated frame's y, along W's z. A square window: a wider one shows more at the sides.
+    """
+    target = -_shift(nodes)[:3, 3]
+    v = nodes[CAMERA_NODE]["set_property"]["value"]
+    offset = np.array([v[0], -v[2], v[1]])  # the rotated frame's (x, y, z) is W's (x, z, −y)
+    back = offset / np.linalg.norm(offset)
+    up = np.array([0.0, 0.0, 1.0]) - back[2] * back
+    up /= np.linalg.norm(up)
+    right = np.cross(up, back)
+    s = p_W - (target + offset)  # from the camera
+    depth = -(s @ back)
+    assert (depth > 0).all(), "a framed point is behind the camera"
+    tan = math.tan(math.radians(fov_deg) / 2)
+    return (s @ right) / (depth * tan), (s @ up) / (depth * tan)
+
+
+def _assert_framed(x, y) -> None:
+    """The picture (x, y) of the framed geometry is whole, large and centred in the view."""
+    reach = np.maximum(np.abs(x), np.abs(y)).max()
+    assert reach <= 1.0, f"part of the framed geometry is out of view ({reach:.2f} of the half-view)"
+    size = 0.5 * max(x.max() - x.min(), y.max() - y.min())
+    assert size >= FRAME_FILL, f"the framed geometry spans only {size:.2f} of the view"
+    centre = (0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max()))
+    assert max(map(abs, centre)) <= FRAME_CENTRING, (
+        f"the picture is centred at {centre}, not on the view axis"
+    )
+
+
+@pytest.mark.parametrize("source", ["page", pytest.param("live", marks=pytest.mark.slow)])
+def test_the_scene_opens_framed_on_the_object_and_the_hand(result, scene, source):
+    """Issue 12: the opening view shows the object, the hand and the arrows whole, filling the view, centred."""
+    if source == "page":
+        nodes = scene[2]
+    else:
+        with start_live(result) as live:
+            nodes = _by_path(scene_commands(live.vis.static_html()))  # what the server sends a browser
+    x, y = _picture(nodes, _drawn_points_W(nodes), _meshcat_fov_deg())
+    _assert_framed(x, y)
+
+
+def test_a_hand_on_an_arm_is_framed_by_its_gripper_not_the_arm():
+    nodes = _by_path(scene_commands(scene_page(panda_pinch_result())[0]))
+    fov = _meshcat_fov_deg()
+    gripper = _drawn_points_W(nodes, links=("panda_hand", "panda_leftfinger", "panda_rightfinger"))
+    _assert_framed(*_picture(nodes, gripper, fov))
+    x, y = _picture(nodes, _drawn_points_W(nodes), fov)  # the whole arm is larger than the view
+    assert np.maximum(np.abs(x), np.abs(y)).max() > 1.0
 
 
 def test_page_is_self_contained(scene):

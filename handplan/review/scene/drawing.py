@@ -15,7 +15,7 @@ one, or the recorder of :mod:`.page`):
 * the friction cone at each contact when μ is set (apex at the contact, opening into the object with
   half-angle atan μ: a force inside its cone needs no more friction than μ);
 * a ground grid at z = 0 (1 cm cells);
-* the camera.
+* the camera, framed on the object and the hand (:mod:`.camera`).
 
 meshcat is imported here only inside the functions that need it.
 """
@@ -23,17 +23,17 @@ meshcat is imported here only inside the functions that need it.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from handplan.core.statics import DEFAULT_GRAVITY
 from handplan.errors import JobError
 from handplan.results import PlanResult
-from handplan.review.scene._hand import draw_hand
+from handplan.review.scene._hand import draw_hand, hand_points_W, pose_hand
 from handplan.review.scene._poses import as_pose, frame_y_along, translation
+from handplan.review.scene.camera import aim_camera, frame_points
 from handplan.review.scene.style import (
     ARROW_HEAD_LENGTH,
     ARROW_HEAD_RADIUS,
@@ -58,13 +58,14 @@ from handplan.review.scene.style import (
     WEIGHT_COLOR,
 )
 
+if TYPE_CHECKING:
+    from handplan.robot.objects import Shape
+
 __all__ = ["SceneInfo", "build_scene", "nice_force_scale"]
 
 ARROW_TARGET_LENGTH = 0.06  # [m] the longest force arrow is drawn about this long (scale rounded down)
 NICE_MANTISSAS = (1.0, 2.0, 2.5, 5.0)  # force scales are m·10^k [m/N] with m one of these
-CAMERA_DISTANCE_FACTOR = 2.2  # camera distance / radius of the scene's extent [-]
-CAMERA_MIN_DISTANCE = 0.35  # [m]
-CAMERA_DIRECTION_W = (1.0, 0.8, 0.55)  # camera offset from the target, in W (normalized)
+DEFAULT_OBJECT_RADIUS = 0.05  # [m] sets the gravity line's overhang when a result has no object
 
 
 def nice_force_scale(max_force: float, target_length: float = ARROW_TARGET_LENGTH) -> float:
@@ -95,7 +96,10 @@ class SceneInfo:
         link_joint: hand geometry name → the joint moving it ("universe" for the base).
         cones: whether friction cones were drawn (μ set).
         nodes: node name → meshcat path of what was drawn.
-        target_W: (3,) the point the camera looks at, in W [m] (the drawing is shifted by −target_W).
+        target_W: (3,) the point the camera looks at, in W [m] (the drawing is shifted by −target_W):
+            the centre of the picture of the object, the hand, the contacts, the arrows and the cones.
+        camera_distance: the camera's distance from ``target_W`` [m], the nearest that shows all of them
+            (:func:`~handplan.review.scene.camera.frame_points`).
     """
 
     force_scale: float
@@ -106,6 +110,7 @@ class SceneInfo:
     cones: bool = False
     nodes: dict[str, str] = field(default_factory=dict)
     target_W: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    camera_distance: float = 0.0
 
 
 def _arrow(vis: Any, tail: np.ndarray, vec: np.ndarray, color: int) -> float:
@@ -126,13 +131,12 @@ def _arrow(vis: Any, tail: np.ndarray, vec: np.ndarray, color: int) -> float:
     return length
 
 
-def _object_geometry(spec: Mapping[str, Any]) -> tuple[Any, np.ndarray, float]:
-    """Meshcat geometry of the object, its pose in O, and its bounding radius [m]."""
+def _object_geometry(shape: Shape) -> tuple[Any, np.ndarray]:
+    """Meshcat geometry of the object and its pose in O."""
     import meshcat.geometry as mg
 
-    from handplan.robot.objects import Box, Cylinder, Sphere, object_from_dict
+    from handplan.robot.objects import Box, Cylinder, Sphere
 
-    shape = object_from_dict(spec)
     X_OG = np.eye(4)
     if isinstance(shape, Box):
         geom = mg.Box(list(shape.size))
@@ -144,7 +148,7 @@ def _object_geometry(spec: Mapping[str, Any]) -> tuple[Any, np.ndarray, float]:
     else:
         tm = shape.as_trimesh()
         geom = mg.TriangularMeshGeometry(np.asarray(tm.vertices), np.asarray(tm.faces))
-    return geom, X_OG, float(shape.bounding_radius)
+    return geom, X_OG
 
 
 def _ground(vis: Any) -> None:
@@ -157,18 +161,6 @@ def _ground(vis: Any) -> None:
         segs += [[t, -h, 0.0], [t, h, 0.0], [-h, t, 0.0], [h, t, 0.0]]
     pts = np.array(segs, dtype=np.float32).T  # (3, 4·k)
     vis.set_object(mg.LineSegments(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=GROUND_COLOR)))
-
-
-def _camera(vis: Any, radius: float) -> None:
-    """Put the camera at a distance for a scene of this radius [m], looking at the viewer's origin."""
-    d = np.asarray(CAMERA_DIRECTION_W, dtype=float)
-    d = d / np.linalg.norm(d) * max(CAMERA_MIN_DISTANCE, CAMERA_DISTANCE_FACTOR * radius)
-    # meshcat 0.3.2's orbit controls always look at the viewer's origin, so the scene is shifted there
-    # instead (see build_scene). The camera sits in a y-up frame rotated +90° about x: an offset
-    # (x, y, z) in W is (x, z, −y) there.
-    vis["/Cameras/default/rotated/<object>"].set_property(
-        "position", [float(d[0]), float(d[2]), float(-d[1])]
-    )
 
 
 def build_scene(
@@ -189,8 +181,11 @@ def build_scene(
             force about ``ARROW_TARGET_LENGTH`` long (see :func:`nice_force_scale`).
         show_hand: draw the hand (False is for comparison pictures).
         show_object: draw the object.
-        camera: aim the default camera at the object: the whole drawing (node ``handplan``) is shifted by
-            −COM so the viewer's orbit centre is the object's COM, and meshcat's axes are hidden.
+        camera: frame the object and the hand (:mod:`.camera`): the whole drawing (node ``handplan``) is
+            shifted so the viewer's orbit centre is the centre of the box around the object, the hand's
+            drawn geometry (the gripper of an arm), the contacts, the arrows and the cones; the camera is put as near as
+            shows all of it; meshcat's axes are hidden. The framing does not depend on
+            ``show_hand`` / ``show_object``, so pictures with and without them compare.
 
     Returns:
         A :class:`SceneInfo` with the scale and what was drawn.
@@ -221,24 +216,31 @@ def build_scene(
     if not (scale > 0.0 and math.isfinite(scale)):
         raise JobError(f"force_scale must be a positive number [m/N], got {force_scale!r}")
 
-    radius = 0.05
-    if spec and show_object:
-        geom, X_OG, radius = _object_geometry(spec)
-        vis[NODES["object"]].set_object(
-            geom, mg.MeshLambertMaterial(color=OBJECT_COLOR, opacity=OBJECT_OPACITY, transparent=True)
-        )
-        vis[NODES["object"]].set_transform(X_WO @ X_OG)
-        nodes["object"] = NODES["object"]
-    elif spec:
+    radius = DEFAULT_OBJECT_RADIUS
+    framed = [p_WC]  # what the camera frames, (k, 3) blocks in W
+    if spec:
         from handplan.robot.objects import object_from_dict
 
-        radius = float(object_from_dict(spec).bounding_radius)
+        shape = object_from_dict(spec)
+        radius = float(shape.bounding_radius)
+        framed.append(np.asarray(shape.as_trimesh().vertices) @ R_WO.T + p_WO)
+        if show_object:
+            geom, X_OG = _object_geometry(shape)
+            vis[NODES["object"]].set_object(
+                geom, mg.MeshLambertMaterial(color=OBJECT_COLOR, opacity=OBJECT_OPACITY, transparent=True)
+            )
+            vis[NODES["object"]].set_transform(X_WO @ X_OG)
+            nodes["object"] = NODES["object"]
 
     link_usage: dict[str, float | None] = {}
     link_joint: dict[str, str] = {}
-    if show_hand and result.hand_urdf and result.q:  # no q: no configuration was found to draw
-        link_usage, link_joint = draw_hand(vis, result)
-        nodes["hand"] = NODES["hand"]
+    if result.hand_urdf and result.q and (show_hand or camera):  # no q: no configuration was found
+        hand = pose_hand(result)
+        if camera:
+            framed.append(hand_points_W(hand, result.tip_frames))
+        if show_hand:
+            link_usage, link_joint = draw_hand(vis, hand, result)
+            nodes["hand"] = NODES["hand"]
 
     dot = mg.MeshLambertMaterial(color=CONTACT_COLOR)
     for name, p in zip(fingers, p_WC, strict=False):
@@ -256,12 +258,14 @@ def build_scene(
         if length > 0.0:
             arrow_lengths[name] = length
             nodes[f"force/{name}"] = node
+            framed.append((p + f * scale)[None, :])
 
     weight_len = 0.0
     if weight > 0.0:
         weight_len = _arrow(vis[NODES["weight"]], p_WCom, np.array([0.0, 0.0, -weight * scale]), WEIGHT_COLOR)
         if weight_len > 0.0:
             nodes["weight"] = NODES["weight"]
+            framed.append(np.array([p_WCom, p_WCom - [0.0, 0.0, weight_len]]))
 
     if len(p_WC) >= 2:
         c_W = p_WC.mean(axis=0)
@@ -286,20 +290,22 @@ def build_scene(
         for name, p, n in zip(fingers, p_WC, n_W, strict=False):
             node = f"{NODES['cones']}/{name}"
             # apex (radius 0, three.js top = +y) at the contact, +y along the outward normal
+            X = frame_y_along(n, p - 0.5 * h * n / np.linalg.norm(n))
             vis[node].set_object(mg.Cylinder(h, radiusTop=0.0, radiusBottom=mu * h), material)
-            vis[node].set_transform(frame_y_along(n, p - 0.5 * h * n / np.linalg.norm(n)))
+            vis[node].set_transform(X)
             nodes[f"cone/{name}"] = node
+            # the square around the cone's base circle, for the camera
+            base, a, b = p - h * X[:3, 1], mu * h * X[:3, 0], mu * h * X[:3, 2]
+            framed.append(np.array([base + a + b, base + a - b, base - a + b, base - a - b]))
         cones = True
 
     _ground(vis[NODES["ground"]])
     nodes["ground"] = NODES["ground"]
     vis["/Grid"].set_property("visible", False)  # meshcat's own grid has 0.5 m cells: too coarse for a hand
 
-    target = p_WCom if spec else (p_WC.mean(axis=0) if len(p_WC) else np.zeros(3))
+    framing = frame_points(np.vstack(framed))
     if camera:
-        vis[ROOT].set_transform(translation(-target))  # the orbit centre (viewer origin) at the COM
-        vis["/Axes"].set_property("visible", False)  # they would mark the COM, not W's origin
-        _camera(vis, max(radius, 0.1))
+        aim_camera(vis, framing)
     return SceneInfo(
         force_scale=scale,
         arrow_lengths=arrow_lengths,
@@ -308,5 +314,6 @@ def build_scene(
         link_joint=link_joint,
         cones=cones,
         nodes=nodes,
-        target_W=(float(target[0]), float(target[1]), float(target[2])),
+        target_W=framing.target_W,
+        camera_distance=framing.distance,
     )
