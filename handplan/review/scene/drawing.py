@@ -181,11 +181,12 @@ def build_scene(
             force about ``ARROW_TARGET_LENGTH`` long (see :func:`nice_force_scale`).
         show_hand: draw the hand (False is for comparison pictures).
         show_object: draw the object.
-        camera: frame the object and the hand (:mod:`.camera`): the whole drawing (node ``handplan``) is
-            shifted so the viewer's orbit centre is the centre of the box around the object, the hand's
-            drawn geometry (the gripper of an arm), the contacts, the arrows and the cones; the camera is put as near as
-            shows all of it; meshcat's axes are hidden. The framing does not depend on
-            ``show_hand`` / ``show_object``, so pictures with and without them compare.
+        camera: frame the object and the hand (:mod:`.camera`): the camera looks at the point on which
+            the picture of the object, the hand's drawn geometry (the gripper of an arm), the contacts,
+            the arrows and the cones is centred, from the nearest distance that shows all of it; the
+            whole drawing (node ``handplan``) is shifted to make that point the viewer's orbit centre,
+            and meshcat's axes are hidden. The framing does not depend on ``show_hand`` /
+            ``show_object``, so pictures with and without them compare.
 
     Returns:
         A :class:`SceneInfo` with the scale and what was drawn.
