@@ -167,3 +167,15 @@ def test_the_analysis_sees_imports():
     assert "handplan.core.statics" in GRAPH["handplan.run.planner"]
     assert "handplan.errors" in GRAPH["handplan.core.statics.grasp"]
     assert len(MODULES) >= 20
+
+
+def test_every_sub_package_is_installed():
+    # pyproject.toml lists the packages (handplan.robots maps to robots/): a new sub-package left out would
+    # import here, from the source tree, and be missing from a wheel
+    import tomllib
+
+    listed = set(
+        tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    on_disk = {".".join(p.parent.relative_to(PACKAGE.parent).parts) for p in PACKAGE.rglob("__init__.py")}
+    assert on_disk - listed == set()
