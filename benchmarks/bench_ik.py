@@ -4,7 +4,8 @@
     .venv/bin/python benchmarks/bench_ik.py --smoke    # 5 targets per hand
     .venv/bin/python benchmarks/bench_ik.py --hands allegro_right --targets 300
 
-Each target: a uniformly random in-limit joint configuration (mimic joints follow), its tip centres,
+Each target: a uniformly random in-limit joint configuration (mimic joints follow) whose links are not
+inside each other (a self-penetrating sample is drawn again: its tips are no reachable target), its tip centres,
 a uniformly random object orientation placed at the tips' centroid, random unit normals (a flat pad's:
 minus its pad normal), and contacts at tip centre − r·n. Success means verified by forward kinematics
 (tips within 0.1 mm, attitude within 1 mrad, flat pads within 1 mrad). Prints a markdown table; the
@@ -44,9 +45,12 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
 def make_target(model: ik.HandModel, rng: np.random.Generator):
     hand = model.hand
     q = model.q_nominal.copy()
-    q[model.hand_q] = rng.uniform(model.q_lower[model.hand_q], model.q_upper[model.hand_q])
-    for i, m, mult, off in model.mimic:
-        q[i] = mult * q[m] + off
+    while True:
+        q[model.hand_q] = rng.uniform(model.q_lower[model.hand_q], model.q_upper[model.hand_q])
+        for i, m, mult, off in model.mimic:
+            q[i] = mult * q[m] + off
+        if model.clearance(q, ()).clean:
+            break
     tips_W = np.array([model.tip_positions_W(q, f) for f in hand.fingers])  # (n, 3)
     R_WO = random_rotation(rng)
     c_O = (tips_W - tips_W.mean(axis=0)) @ R_WO

@@ -29,11 +29,25 @@ floating hand); seeded restarts perturb the joints (the later half uniformly wit
 object yaw. A fixed-base hand whose fingers share no joint (the TriFinger) with the object pose fixed
 separates exactly into one small problem per finger, solved one at a time. With the object free, the
 joint problem moves the object and converges far more often than fingers solved against a guessed object
-pose, so there the per-finger solve is only the fall-back. With collision geometry, the solution is
-re-solved with a hand–object minimum-distance constraint (the contact tips excluded), warm-started.
+pose, so there the per-finger solve is only the fall-back.
+
+No penetration: each configuration that reaches the contacts is measured (one signed-distance query)
+against the object's collision geometry and against itself (every pair of hand geometries whose bodies
+are not joined by a joint and do not already overlap in the hand's zero or nominal pose; this filter is
+computed once per model). A configuration with any geometry more than :data:`PENETRATION_TOLERANCE_M`
+inside the object or inside another link is re-solved (``collision=True``) with a signed-distance
+bound on each pair that is inside or close (Drake ``DistanceConstraint``s, an active set grown over a
+few rounds): warm-started at it, or, when a restart lands on a configuration already tried, from that
+restart's perturbed start. If that fails too, the next restart is tried, within the restart budget.
+The contact tips are held to the same rule: their geometry touches the object at the contact (signed
+distance 0 for a tip sphere of radius ``tip_radius`` at the tip frame) and no part of it may be deeper
+than the tolerance (finger_edu's tip is the end of its lower link's mesh, whose shaft must stay out).
+Two tip spheres whose targets are closer than 2·``tip_radius`` fail before any solve. When every
+configuration found penetrates, the result fails with a reason naming the deepest pair and its depth.
 
 Every result is verified by forward kinematics of the returned configuration (tips, attitude, pads,
-joint limits) before it is reported as a success, whatever the solver's exit status.
+joint limits) and by the penetration measurement before it is reported as a success, whatever the
+solver's exit status.
 """
 
 from __future__ import annotations
@@ -43,7 +57,7 @@ import math
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -62,6 +76,8 @@ __all__ = [
     "ATTITUDE_TOLERANCE_RAD",
     "PAD_ANGLE_TOLERANCE_RAD",
     "TIP_TOLERANCE_M",
+    "PENETRATION_TOLERANCE_M",
+    "Clearance",
     "CollisionGeometry",
     "as_collision_geometry",
     "HandModel",
@@ -86,9 +102,18 @@ JOINT_LIMIT_TOLERANCE = 1e-6  # a verified joint is within its limits by this [r
 RESTART_PALM_ANGLE_RAD = 0.4  # restart perturbation of a floating palm's orientation [rad]
 RESTART_PALM_SHIFT_M = 0.02  # restart perturbation of a floating palm's position [m]
 FREE_POSITION_BOUND_M = 10.0  # bound on free-body positions (keeps the program bounded) [m]
-MIN_DISTANCE_M = 0.0  # hand–object signed distance lower bound in the collision solve [m]
-PENETRATION_TOLERANCE_M = 1e-4  # a verified collision-free configuration penetrates at most this [m]
-INFLUENCE_DISTANCE_OFFSET_M = 0.01  # pairs farther than MIN_DISTANCE_M + this are ignored [m]
+PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deeper than this in another [m]
+# Signed-distance lower bound of a bounded pair in the collision re-solve [m]. Slightly apart rather than
+# touching: two boxes at exactly zero distance make Drake abort in its box–box gradient (drake#21947).
+MIN_DISTANCE_M = 1e-4
+# The contact tips' geometry touches the object (distance 0 at the contact): its bound sits below 0 so the
+# touch is feasible, within the tolerance; it only bounds how deep the rest of that link may go.
+TIP_MIN_DISTANCE_M = -0.5 * PENETRATION_TOLERANCE_M  # [m]
+ACTIVE_PAIR_DISTANCE_M = 0.005  # pairs closer than this when a re-solve starts are bounded in it [m]
+COLLISION_ROUNDS = 3  # solves of one re-solve, each bounding more pairs where the last one pushed some in
+REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
+SAME_CONFIGURATION_TOLERANCE = 1e-3  # restarts that land within this of each other found the same q [rad, m]
+OBJECT_NAME = "object"  # how a reason or a report names the object in a pair
 OBJECT_BODY_MASS_KG = 0.1  # placeholder inertia of the free object body (IK is kinematic) [kg]
 OBJECT_BODY_RADIUS_M = 0.05  # placeholder inertia radius of the free object body [m]
 OBJECT_BODY_NAME = "handplan_object"
@@ -100,6 +125,13 @@ SNOPT_OPTIONS: Mapping[str, float | int | str] = {
     "Iterations limit": 10000,
 }
 IPOPT_OPTIONS: Mapping[str, float | int | str] = {"tol": 1e-8, "max_iter": 500, "print_level": 0}
+# A collision re-solve that has not found its way out in this many iterations rarely does: the next
+# restart is the better use of the time (a re-solve that succeeds takes a few tens).
+COLLISION_MAJOR_ITERATIONS = 60
+SNOPT_COLLISION_OPTIONS: Mapping[str, float | int | str] = {
+    "Major iterations limit": COLLISION_MAJOR_ITERATIONS
+}
+IPOPT_COLLISION_OPTIONS: Mapping[str, float | int | str] = {"max_iter": 3 * COLLISION_MAJOR_ITERATIONS}
 SHAPE_KINDS = ("box", "sphere", "cylinder", "convex")
 
 
@@ -194,6 +226,61 @@ def _pose_tuple(X: ArrayLike | None) -> tuple[tuple[float, ...], ...]:
 
 
 @dataclass(frozen=True)
+class Clearance:
+    """Smallest signed distances of a configuration [m]: negative is penetration depth.
+
+    Each minimum comes with the pair that attains it: link names, or a link and ``"object"``. A minimum
+    is NaN (pair empty) when there is nothing to measure: no object geometry, or no checked hand pairs.
+
+    Attributes:
+        hand_object_m: over the hand geometry that does not touch the object (every link but the contact
+            tips' geometry) against the object.
+        hand_object_pair: (link, "object").
+        tip_object_m: over the contact tips' geometry (each contacting finger's tip link, or the links
+            welded to it when it has none) against the object: about 0 where a tip touches.
+        tip_object_pair: (link, "object").
+        hand_hand_m: over the checked pairs of hand geometries (see :class:`HandModel`).
+        hand_hand_pair: (link, link).
+    """
+
+    hand_object_m: float = math.nan
+    hand_object_pair: tuple[str, ...] = ()
+    tip_object_m: float = math.nan
+    tip_object_pair: tuple[str, ...] = ()
+    hand_hand_m: float = math.nan
+    hand_hand_pair: tuple[str, ...] = ()
+
+    @property
+    def depth_m(self) -> float:
+        """Deepest penetration over all measured pairs [m] (≤ 0 when nothing penetrates)."""
+        d = [x for x in (self.hand_object_m, self.tip_object_m, self.hand_hand_m) if not math.isnan(x)]
+        return -min(d, default=math.inf)
+
+    @property
+    def clean(self) -> bool:
+        """No pair deeper than :data:`PENETRATION_TOLERANCE_M`."""
+        return self.depth_m <= PENETRATION_TOLERANCE_M
+
+    def describe(self) -> str:
+        """The pairs deeper than the tolerance, deepest first, e.g. "link 'link_2.0' 12.4 mm inside the object"."""
+        items = []
+        for d, pair in (
+            (self.hand_object_m, self.hand_object_pair),
+            (self.tip_object_m, self.tip_object_pair),
+            (self.hand_hand_m, self.hand_hand_pair),
+        ):
+            if not math.isnan(d) and -d > PENETRATION_TOLERANCE_M:
+                a, b = pair
+                what = (
+                    f"link {a!r} {-d * 1e3:.1f} mm inside the object"
+                    if b == OBJECT_NAME
+                    else f"links {a!r} and {b!r} {-d * 1e3:.1f} mm inside each other"
+                )
+                items.append((d, what))
+        return "; ".join(w for _, w in sorted(items))
+
+
+@dataclass(frozen=True)
 class IKResult:
     """Outcome of :func:`solve_ik`.
 
@@ -209,12 +296,15 @@ class IKResult:
         X_WB: (4, 4) pose of the hand base (URDF root) in W; for a fixed base the mount.
         X_WO: (4, 4) pose of the object frame O in W.
         restarts_used: number of random restarts after the first attempt (0: the first attempt worked).
-        collision_checked: True when ``q`` also satisfies the hand–object minimum-distance constraint.
-        reason: empty on success, otherwise why it failed (or why collision was not checked).
+        collision_checked: True when the hand–object distances of ``q`` were measured (the model has the
+            object's collision geometry); hand–hand distances are always measured. A success with it
+            True has no geometry deeper than :data:`PENETRATION_TOLERANCE_M` in the object.
+        reason: empty on success, otherwise why it failed.
         tip_errors_m: (n,) per-finger tip errors recomputed by FK [m], in finger order.
         fingers: the fingers, in the order of the contacts.
         pad_angle_error_rad: for flat-pad fingers (``hand.pad_normals``), the largest angle between a
             pad's normal and −n_i, recomputed by FK [rad]; 0 for spherical tips.
+        clearance: the signed distances measured at ``q`` (negative: penetration), see :class:`Clearance`.
     """
 
     success: bool
@@ -231,6 +321,7 @@ class IKResult:
     tip_errors_m: Array = field(default_factory=lambda: _readonly(np.zeros(0)))
     fingers: tuple[str, ...] = ()
     pad_angle_error_rad: float = 0.0
+    clearance: Clearance = field(default_factory=Clearance)
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -343,7 +434,6 @@ class _Program:
     pad_constraints: dict[str, Any]  # finger -> PositionConstraint on a point along its pad normal
     box: Any  # BoundingBoxConstraint over all q
     gravity: tuple[Any, Any, Any]  # QuadraticConstraint evaluators: x, y components and z sign
-    with_collision: bool
 
 
 class HandModel:
@@ -360,6 +450,13 @@ class HandModel:
         base_q: indices of the floating palm's 7 positions (quaternion wxyz, then xyz), or empty.
         object_q: indices of the object's 7 positions (quaternion wxyz, then xyz).
         separable: True when each finger can be solved on its own (fixed base, fingers share no joint).
+        geometry_link: collision geometry id -> the link it belongs to (``"object"`` for the object's).
+        tip_geometry: finger -> the geometry that touches the object at its contact: the tip link's, or
+            the links' welded to it when it has none (finger_edu's lower link, the Panda's finger).
+        excluded_hand_pairs: (link, link) pairs of hand geometries not checked against each other because
+            they overlap in the zero pose (joints at 0, clipped to their limits) or the nominal pose;
+            Drake's plant already leaves out the pairs of bodies joined by a joint.
+        checked_hand_pairs: the number of hand geometry pairs checked for self-penetration.
     """
 
     def __init__(self, hand: Hand, geometry: CollisionGeometry | None = None) -> None:
@@ -524,9 +621,19 @@ class HandModel:
         self.q_nominal = q0
         plant.SetPositions(self.plant_context, q0)
 
-        # Collision filters: the hand never against itself; tip geometries are found per finger.
+        # Collision geometry of the hand, the link each belongs to, and the contact tips' geometry.
         inspector = scene_graph.model_inspector()
-        self.hand_geometry = GeometrySet([g for b in bodies for g in plant.GetCollisionGeometriesForBody(b)])
+        hand_ids = [
+            g
+            for b in bodies
+            for g in plant.GetCollisionGeometriesForBody(b)
+            if inspector.GetProximityProperties(g) is not None
+        ]
+        self.geometry_link: dict[Any, str] = {
+            g: plant.GetBodyFromFrameId(inspector.GetFrameId(g)).name() for g in hand_ids
+        }
+        for g in self.object_geometry_ids:
+            self.geometry_link[g] = OBJECT_NAME
         # The geometry that must touch the object at a contact: the tip body's, or, when the tip frame's
         # body has none (finger_edu: the tip is part of the lower link's mesh), that of the bodies welded
         # to it.
@@ -542,11 +649,36 @@ class HandModel:
                     for g in plant.GetCollisionGeometriesForBody(b)
                 ]
             self.tip_geometry[f] = [g for g in geoms if inspector.GetProximityProperties(g) is not None]
-        if geometry is not None:
+        # Self-collision: Drake already filters the pairs of bodies joined by a joint; the pairs that
+        # overlap in the zero or the nominal pose (geometry drawn generously, e.g. the Allegro palm box
+        # and the thumb's link_13.0) are filtered too, once, here.
+        q_zero = q0.copy()
+        q_zero[self.hand_q] = np.clip(0.0, q_lo[self.hand_q], q_hi[self.hand_q])
+        for i, m, mult, off in self.mimic:
+            q_zero[i] = mult * q_zero[m] + off
+        hand_set = set(hand_ids)
+        overlapping: set[frozenset[Any]] = set()
+        for q_pose in (q_zero, q0):
+            for a, b, d in self._pair_distances(q_pose, 0.0):
+                if d < 0.0 and a in hand_set and b in hand_set:
+                    overlapping.add(frozenset((a, b)))
+        self.excluded_hand_pairs: tuple[tuple[str, str], ...] = ()
+        if overlapping:
             manager = scene_graph.collision_filter_manager(self.sg_context)
-            manager.Apply(CollisionFilterDeclaration().ExcludeWithin(self.hand_geometry))
+            declaration = CollisionFilterDeclaration()
+            names: list[tuple[str, str]] = []
+            for ga, gb in sorted((tuple(pair) for pair in overlapping), key=str):
+                declaration.ExcludeBetween(GeometrySet([ga]), GeometrySet([gb]))
+                la, lb = sorted((self.geometry_link[ga], self.geometry_link[gb]))
+                names.append((la, lb))
+            manager.Apply(declaration)
+            self.excluded_hand_pairs = tuple(sorted(set(names)))
+        self.checked_hand_pairs = sum(
+            1 for a, b in inspector.GetCollisionCandidates() if a in hand_set and b in hand_set
+        ) - len(overlapping)
+        plant.SetPositions(self.plant_context, q0)
         self._programs: dict[tuple[Any, ...], _Program] = {}
-        self.solver_name, self._solver, self._options = _make_solver()
+        self.solver_name, self._solver, self._options, self._collision_options = _make_solver()
 
     # ---- kinematics ---------------------------------------------------------------------------------
 
@@ -590,14 +722,52 @@ class HandModel:
         self.set_q(q)
         return frame.CalcPoseInWorld(self.plant_context).GetAsMatrix4()
 
-    def min_hand_object_distance(self, q: Array) -> float:
-        """Smallest signed distance [m] over the unfiltered hand–object geometry pairs at q (inf if none)."""
+    def _pair_distances(self, q: Array, max_distance: float) -> list[tuple[Any, Any, float]]:
+        """(geometry A, geometry B, signed distance [m]) of the unfiltered pairs closer than max_distance."""
         self.set_q(q)
         query = self.scene_graph.get_query_output_port().Eval(self.sg_context)
-        pairs = query.ComputeSignedDistancePairwiseClosestPoints(INFLUENCE_DISTANCE_OFFSET_M)
+        return [
+            (p.id_A, p.id_B, float(p.distance))
+            for p in query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
+        ]
+
+    def clearance(self, q: Array, fingers: Sequence[str], max_distance: float = math.inf) -> Clearance:
+        """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs).
+
+        ``fingers`` are the contacting fingers, whose :attr:`tip_geometry` counts as the tips'. Pairs
+        farther apart than ``max_distance`` [m] are not computed (a minimum over none is NaN): a check for
+        penetration needs only ``max_distance = 0``. With the default (all pairs) the near pairs are
+        computed first and the far ones only when a kind of pair has none near.
+        """
+        tips = {g for f in fingers for g in self.tip_geometry[f]}
+        best = self._closest_pairs(q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M))
+        expected = {"self"} if self.checked_hand_pairs else set()
+        if self.object_geometry_ids:
+            expected |= {"tip"} if tips else set()
+            expected |= (
+                {"hand"} if len(self.geometry_link) - len(self.object_geometry_ids) > len(tips) else set()
+            )
+        if max_distance > REPORT_NEAR_DISTANCE_M and not expected <= best.keys():
+            best = self._closest_pairs(q, tips, max_distance)
+        nothing = (math.nan, ())
+        (ho, hop), (to, top), (hh, hhp) = (best.get(k, nothing) for k in ("hand", "tip", "self"))
+        return Clearance(ho, hop, to, top, hh, hhp)
+
+    def _closest_pairs(
+        self, q: Array, tips: set[Any], max_distance: float
+    ) -> dict[str, tuple[float, tuple[str, ...]]]:
+        """Kind ("hand", "tip" or "self") -> (smallest signed distance [m], its pair) over the near pairs."""
         obj = set(self.object_geometry_ids)
-        d = [p.distance for p in pairs if (p.id_A in obj) != (p.id_B in obj)]
-        return float(min(d)) if d else math.inf
+        best: dict[str, tuple[float, tuple[str, ...]]] = {}
+        for a, b, d in self._pair_distances(q, max_distance):
+            if a in obj or b in obj:
+                h = b if a in obj else a
+                kind, pair = ("tip" if h in tips else "hand"), (self.geometry_link[h], OBJECT_NAME)
+            else:
+                kind, pair = "self", (self.geometry_link[a], self.geometry_link[b])
+            if kind not in best or d < best[kind][0]:
+                best[kind] = (d, pair)
+        return best
 
     def q_dict(self, q: Array) -> dict[str, float]:
         """Joint name -> position of the hand's movable joints."""
@@ -627,22 +797,21 @@ class HandModel:
 
     # ---- programs -----------------------------------------------------------------------------------
 
-    def program(self, fingers: tuple[str, ...], with_collision: bool, with_pads: bool = True) -> _Program:
+    def program(self, fingers: tuple[str, ...], with_pads: bool = True) -> _Program:
         """Return the cached program constraining ``fingers`` (built on first use).
 
         ``with_pads`` adds the flat-pad direction constraints (only where the hand has flat pads).
         """
         with_pads = with_pads and any(f in self.pad_axes for f in fingers)
-        key = (fingers, with_collision, with_pads)
+        key = (fingers, with_pads)
         prog = self._programs.get(key)
         if prog is None:
-            prog = self._build_program(fingers, with_collision, with_pads)
+            prog = self._build_program(fingers, with_pads)
             self._programs[key] = prog
         return prog
 
-    def _build_program(self, fingers: tuple[str, ...], with_collision: bool, with_pads: bool) -> _Program:
+    def _build_program(self, fingers: tuple[str, ...], with_pads: bool) -> _Program:
         drake_ik = _drake("multibody.inverse_kinematics")
-        MinimumDistanceLowerBoundConstraint = drake_ik.MinimumDistanceLowerBoundConstraint
         PositionConstraint = drake_ik.PositionConstraint
         drake_solvers = _drake("solvers")
         MathematicalProgram = drake_solvers.MathematicalProgram
@@ -699,12 +868,7 @@ class HandModel:
         grav.append(gz)
         W = POSTURE_WEIGHT * np.eye(self.hand_q.size)
         prog.AddQuadraticErrorCost(W, self.q_nominal[self.hand_q], q[self.hand_q])
-        if with_collision:
-            mdc = MinimumDistanceLowerBoundConstraint(
-                plant, MIN_DISTANCE_M, self.plant_context, None, INFLUENCE_DISTANCE_OFFSET_M
-            )
-            prog.AddConstraint(mdc, q)
-        return _Program(prog, fingers, tips, pads, box, (grav[0], grav[1], grav[2]), with_collision)
+        return _Program(prog, fingers, tips, pads, box, (grav[0], grav[1], grav[2]))
 
 
 def _drake_urdf_text(hand: Hand) -> str:
@@ -735,23 +899,26 @@ def _unit_quaternion_constraint() -> Any:
     )
 
 
-def _make_solver() -> tuple[str, Any, Any]:
+def _make_solver() -> tuple[str, Any, Any, Any]:
+    """(solver name, solver, options, options of the collision re-solves)."""
     drake_solvers = _drake("solvers")
     IpoptSolver = drake_solvers.IpoptSolver
     SnoptSolver = drake_solvers.SnoptSolver
     SolverOptions = drake_solvers.SolverOptions
 
-    options = SolverOptions()
+    options, collision_options = SolverOptions(), SolverOptions()
     snopt = SnoptSolver()
     if snopt.available() and snopt.enabled():
-        for k, v in SNOPT_OPTIONS.items():
-            options.SetOption(snopt.solver_id(), k, v)
-        return "SNOPT", snopt, options
+        for opts, extra in ((options, {}), (collision_options, SNOPT_COLLISION_OPTIONS)):
+            for k, v in {**SNOPT_OPTIONS, **extra}.items():
+                opts.SetOption(snopt.solver_id(), k, v)
+        return "SNOPT", snopt, options, collision_options
     ipopt = IpoptSolver()
     if ipopt.available() and ipopt.enabled():  # pragma: no cover - SNOPT ships with the wheel
-        for k, v in IPOPT_OPTIONS.items():
-            options.SetOption(ipopt.solver_id(), k, v)
-        return "IPOPT", ipopt, options
+        for opts, extra in ((options, {}), (collision_options, IPOPT_COLLISION_OPTIONS)):
+            for k, v in {**IPOPT_OPTIONS, **extra}.items():
+                opts.SetOption(ipopt.solver_id(), k, v)
+        return "IPOPT", ipopt, options, collision_options
     raise HandError("neither SNOPT nor IPOPT is available in this Drake build")  # pragma: no cover
 
 
@@ -915,7 +1082,13 @@ def _check(model: HandModel, q: Array, task: _Task, fingers: tuple[str, ...] | N
 
 
 def _solve_program(
-    model: HandModel, prg: _Program, task: _Task, lower: Array, upper: Array, x0: Array
+    model: HandModel,
+    prg: _Program,
+    task: _Task,
+    lower: Array,
+    upper: Array,
+    x0: Array,
+    options: Any = None,
 ) -> tuple[bool, Array]:
     """Update the cached program's bounds for ``task``, solve from x0; (solver success, q)."""
     MathematicalProgramResult = _drake("solvers").MathematicalProgramResult
@@ -934,7 +1107,7 @@ def _solve_program(
         )
     prg.box.set_bounds(lower, upper)
     result = MathematicalProgramResult()
-    model._solver.Solve(prg.prog, x0, model._options, result)
+    model._solver.Solve(prg.prog, x0, model._options if options is None else options, result)
     q = np.asarray(result.GetSolution(prg.prog.decision_variables()), dtype=float)
     return bool(result.is_success()), q
 
@@ -1028,20 +1201,13 @@ def solve_ik(
         )
         x0 = _place(model, x0, X_WO0, task)
 
-        solver_ok, q, used, how = _solve_with_restarts(model, task, x0)
-        reason = ""
-        collision_checked = False
+        overlap = _overlapping_tips(model, task)
+        search = _Search(False, x0, 0, "", 0) if overlap else _solve_clean(model, task, x0, collision)
+        q = search.q
         check = _check(model, q, task)
-        if solver_ok and check.ok and collision and model.object_geometry_ids:
-            q_col = _collision_solve(model, task, q)
-            if q_col is not None and _check(model, q_col, task).ok:
-                q, collision_checked = q_col, True
-                check = _check(model, q, task)
-            else:
-                reason = "the collision-free re-solve failed; the returned configuration may penetrate"
-        success = solver_ok and check.ok
-        if not success:
-            reason = _failure_reason(check, used, how)
+        clearance = search.clearance or model.clearance(q, fingers_t)  # every pair, for the report
+        success = search.ok and check.ok and clearance.clean
+        reason = overlap or ("" if success else _search_failure_reason(search, check, clearance, collision))
         X_WB = (
             model.pose_in_world(q, model.base_frame) if hand.floating else np.asarray(hand.X_WB, dtype=float)
         )
@@ -1056,12 +1222,55 @@ def solve_ik(
         q=q_named,
         X_WB=_readonly(X_WB),
         X_WO=_readonly(X_WO),
-        restarts_used=int(used),
-        collision_checked=collision_checked,
+        restarts_used=int(search.used),
+        collision_checked=bool(model.object_geometry_ids),
         reason=reason,
         tip_errors_m=_readonly(check.tip_errors),
         fingers=fingers_t,
         pad_angle_error_rad=float(check.pad_angle),
+        clearance=clearance,
+    )
+
+
+def _overlapping_tips(model: HandModel, task: _Task) -> str:
+    """Why two fingertips cannot both be at their contacts, or "".
+
+    A tip is a ball of radius ``tip_radius`` centred at its target p + r·n, whatever the configuration:
+    two targets closer than 2r put the balls inside each other by the difference.
+    """
+    r = float(model.hand.tip_radius)
+    if r <= 0.0:
+        return ""
+    worst: tuple[float, int, int] | None = None
+    for i in range(len(task.fingers)):
+        for j in range(i + 1, len(task.fingers)):
+            depth = 2.0 * r - float(np.linalg.norm(task.tips[i] - task.tips[j]))
+            if depth > PENETRATION_TOLERANCE_M and (worst is None or depth > worst[0]):
+                worst = (depth, i, j)
+    if worst is None:
+        return ""
+    depth, i, j = worst
+    fi, fj = task.fingers[i], task.fingers[j]
+    return (
+        f"the fingertips of {fi!r} and {fj!r} (links {model.hand.tip_frames[fi]!r} and "
+        f"{model.hand.tip_frames[fj]!r}) would be {depth * 1e3:.1f} mm inside each other: their centres "
+        f"(contact + r·n) are {(2.0 * r - depth) * 1e3:.1f} mm apart, less than two tip radii "
+        f"({2e3 * r:.0f} mm; tolerance {PENETRATION_TOLERANCE_M * 1e3:g} mm)"
+    )
+
+
+def _search_failure_reason(search: _Search, check: _Check, clearance: Clearance, collision: bool) -> str:
+    if not search.reached:
+        return _failure_reason(check, search.used, search.how)
+    resolve = (
+        "with collision-constrained re-solves"
+        if collision
+        else "collision-constrained re-solves off (ik collision: false)"
+    )
+    return (
+        f"inverse kinematics reached the contacts {search.reached} time(s) in {search.used} restart(s) "
+        f"({search.how}; {resolve}), but each configuration penetrates (tolerance "
+        f"{PENETRATION_TOLERANCE_M * 1e3:g} mm); the least deep has {clearance.describe()}"
     )
 
 
@@ -1124,26 +1333,94 @@ def _perturb(
     return y
 
 
-def _solve_with_restarts(model: HandModel, task: _Task, x0: Array) -> tuple[bool, Array, int, str]:
-    """First the nominal guess, then perturbed ones; (solver success, q, restarts used, strategy).
+@dataclass
+class _Search:
+    """What :func:`_solve_clean` found."""
 
-    A separable hand with the object fixed decomposes exactly into one small problem per finger. With the
+    ok: bool  # q reaches the contacts (verified by FK) and penetrates nothing beyond the tolerance
+    q: Array  # the clean configuration; else the least deep one that reaches; else the closest attempt
+    used: int  # restarts used
+    how: str  # the strategy, for reasons
+    reached: int  # configurations found that reach the contacts (clean or not)
+    clearance: Clearance | None = None  # of q, when measured with every pair (the report's)
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """One attempt of the kinematic search."""
+
+    verified: bool  # q reaches the contacts (FK-verified); False: the closest attempt when restarts ran out
+    q: Array  # (nq,)
+    start: Array  # (nq,) the start it was solved from
+    used: int  # restarts used so far
+    how: str  # the strategy
+
+
+def _solve_clean(model: HandModel, task: _Task, x0: Array, collision: bool) -> _Search:
+    """Restart until a configuration reaches the contacts without penetration, within the restart budget.
+
+    Each configuration the kinematic search verifies is measured (one signed-distance query). One that
+    penetrates is re-solved with the pairs bounded (``collision``): warm-started at it the first time,
+    and, when a later restart's kinematic solve lands on the same configuration again (the posture cost
+    often draws restarts to one optimum), from that restart's perturbed start instead. When the re-solve
+    fails too, the search goes on to its next restart.
+    """
+    closest: Array | None = None
+    best: tuple[float, Array] | None = None  # (depth [m], q) of the least deep configuration reached
+    seen: list[Array] = []  # configurations reached that penetrated
+    used, how, reached = 0, "", 0
+    for cand in _candidates(model, task, x0):
+        used, how = cand.used, cand.how
+        if not cand.verified:
+            closest = cand.q if closest is None else closest
+            continue
+        reached += 1
+        q = cand.q
+        clearance = model.clearance(q, task.fingers)  # all pairs: most first solutions are the answer
+        depth = clearance.depth_m
+        if depth <= PENETRATION_TOLERANCE_M:
+            return _Search(True, q, used, how, reached, clearance)
+        if collision:
+            again = any(np.max(np.abs(q - s)) <= SAME_CONFIGURATION_TOLERANCE for s in seen)
+            seen.append(q)
+            q_col = _collision_solve(model, task, cand.start if again else q, q)
+            if _check(model, q_col, task).ok:
+                depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
+                if depth_col <= PENETRATION_TOLERANCE_M:
+                    return _Search(True, q_col, used, how, reached)
+                if depth_col < depth:
+                    q, depth = q_col, depth_col
+        if best is None or depth < best[0]:
+            best = (depth, q)
+    if best is not None:
+        return _Search(False, best[1], used, how, reached)
+    return _Search(False, x0 if closest is None else closest, used, how, 0)
+
+
+def _candidates(model: HandModel, task: _Task, x0: Array) -> Iterator[_Candidate]:
+    """Each configuration the kinematic search finds that reaches the contacts, restart after restart.
+
+    When a strategy's restarts run out it yields its closest attempt, with ``verified`` False. A
+    separable hand with the object fixed decomposes exactly into one small problem per finger. With the
     object free the joint problem (which moves the object) converges far more often than fingers solved
     against a guessed object pose, so there the per-finger solve is only the fall-back.
     """
     if model.separable and task.object_fixed:
-        ok, q, used = _solve_per_finger(model, task, x0)
-        return ok, q, used, "one finger at a time"
-    ok, q, used = _solve_joint(model, task, x0)
-    if ok or not model.separable:
-        return ok, q, used, "joint problem"
-    ok2, q2, used2 = _solve_per_finger(model, task, x0)
-    return ok2, (q2 if ok2 else q), used + used2, "joint problem, then one finger at a time"
+        for verified, q, start, used in _per_finger_candidates(model, task, x0):
+            yield _Candidate(verified, q, start, used, "one finger at a time")
+        return
+    for verified, q, start, used in _joint_candidates(model, task, x0):
+        yield _Candidate(verified, q, start, used, "joint problem")
+    if model.separable:
+        for verified, q, start, used in _per_finger_candidates(model, task, x0):
+            yield _Candidate(
+                verified, q, start, task.restarts + used, "joint problem, then one finger at a time"
+            )
 
 
-def _solve_joint(model: HandModel, task: _Task, x0: Array) -> tuple[bool, Array, int]:
+def _joint_candidates(model: HandModel, task: _Task, x0: Array) -> Iterator[tuple[bool, Array, Array, int]]:
     """All fingers (and the free palm / object) in one program, with seeded random restarts."""
-    prg = model.program(task.fingers, False, with_pads=False)
+    prg = model.program(task.fingers, with_pads=False)
     rng = task.rng
     q = x0
     for k in range(task.restarts + 1):
@@ -1168,17 +1445,21 @@ def _solve_joint(model: HandModel, task: _Task, x0: Array) -> tuple[bool, Array,
         check = _check(model, q, task)
         if not check.ok and model.pad_axes and check.pad_angle > PAD_ANGLE_TOLERANCE_RAD:
             # flat pads: positions alone nearly fix their direction; finish with the pad constraints
-            _, q = _solve_program(
-                model, model.program(task.fingers, False, True), task, task.lower, task.upper, q
-            )
+            _, q = _solve_program(model, model.program(task.fingers), task, task.lower, task.upper, q)
             check = _check(model, q, task)
         if check.ok:  # verified by FK, whatever the solver's exit status
-            return True, q, k
-    return False, q, task.restarts
+            yield True, q, x, k
+    yield False, q, x, task.restarts
 
 
-def _solve_per_finger(model: HandModel, task: _Task, x0: Array) -> tuple[bool, Array, int]:
-    """Each finger alone with the object fixed; on failure (object free) try other object yaws."""
+def _per_finger_candidates(
+    model: HandModel, task: _Task, x0: Array
+) -> Iterator[tuple[bool, Array, Array, int]]:
+    """Each finger alone with the object fixed, in rounds.
+
+    A further round (object free: another object yaw; object fixed: perturbed starts of every finger) is
+    only asked for after a configuration that penetrated, or, object free, one a finger could not reach.
+    """
     rng = task.rng
     used = 0
     x = x0
@@ -1188,58 +1469,79 @@ def _solve_per_finger(model: HandModel, task: _Task, x0: Array) -> tuple[bool, A
             X_WO[:3, :3] = _rot_z(rng.uniform(-math.pi, math.pi)) @ task.R0
             c = task.tips.mean(axis=0)
             X_WO[:3, 3] = task.X_WO0[:3, :3] @ c + task.X_WO0[:3, 3] - X_WO[:3, :3] @ c
-        elif k > 0:
-            break  # with the object fixed, each finger already had its restarts
         x = _place(model, x0, X_WO, task)
+        start = x.copy()  # each finger's start of the solve that reached its contact
         all_ok = True
         for f in task.fingers:
             idx = model.finger_q[f]
             lo_f, hi_f = x.copy(), x.copy()  # everything pinned at the current x but this finger
             lo_f[idx], hi_f[idx] = task.lower[idx], task.upper[idx]
-            prg = model.program((f,), False)
+            prg = model.program((f,))
             for j in range(task.restarts + 1):
                 wide = j > WIDE_RESTART_FRACTION * task.restarts
-                xf = x if j == 0 else _perturb(model, x, rng, idx, wide=wide)
+                first = j == 0 and not (k > 0 and task.object_fixed)
+                xf = x if first else _perturb(model, x, rng, idx, wide=wide)
                 _, qf = _solve_program(model, prg, task, lo_f, hi_f, xf)
                 used = max(used, j, k)
                 if _check(model, qf, task, (f,)).ok:
                     x = qf
+                    start[idx] = xf[idx]
                     break
             else:
                 all_ok = False
                 break
         if all_ok:
-            return True, x, used
-    return False, x, used
+            yield True, x, start, used
+        elif k == 0 and task.object_fixed:
+            break  # with the object fixed, each finger already had its restarts: one is out of reach
+    yield False, x, x0, used
 
 
-def _collision_solve(model: HandModel, task: _Task, q0: Array) -> Array | None:
-    """Return q0 if it already clears the object, else re-solve with the hand–object minimum distance.
+def _collision_solve(model: HandModel, task: _Task, start: Array, q_bad: Array) -> Array:
+    """Solve from ``start`` with a lower bound on the signed distance of each pair that is close or inside.
 
-    The re-solve is warm-started at q0; None when it fails.
+    The bounded pairs are an active set: those within :data:`ACTIVE_PAIR_DISTANCE_M` in ``q_bad`` (the
+    configuration that penetrated) or in ``start`` (the contact tips' pairs with the object only when
+    they are inside it beyond :data:`TIP_MIN_DISTANCE_M`), then, for up to :data:`COLLISION_ROUNDS`
+    solves, the pairs near any that the last solve pushed inside (a round goes on from where the last
+    one stopped while that pushes new pairs in or gets less deep). Each pair is its own
+    ``DistanceConstraint`` (exact gradients, no penalty over a sum of pairs), added to the cached
+    kinematic program for the solve and removed after it.
     """
-    drake_geometry = _drake("geometry")
-    CollisionFilterDeclaration = drake_geometry.CollisionFilterDeclaration
-    GeometrySet = drake_geometry.GeometrySet
+    DistanceConstraint = _drake("multibody.inverse_kinematics").DistanceConstraint
 
-    manager = model.scene_graph.collision_filter_manager(model.sg_context)
-    touching = [g for f in task.fingers for g in model.tip_geometry[f]]
-    fid = None
-    if touching:  # the contact tips must touch the object: not part of the distance constraint
-        fid = manager.ApplyTransient(
-            CollisionFilterDeclaration().ExcludeBetween(
-                GeometrySet(touching), GeometrySet(model.object_geometry_ids)
-            )
-        )
+    prg = model.program(task.fingers)
+    variables = prg.prog.decision_variables()
+    tips = {g for f in task.fingers for g in model.tip_geometry[f]}
+    obj = set(model.object_geometry_ids)
+    bounded: set[tuple[Any, Any]] = set()
+    bindings = []
+
+    def bound(qs: Sequence[Array]) -> None:
+        for qq in qs:
+            for a, b, d in model._pair_distances(qq, ACTIVE_PAIR_DISTANCE_M):
+                tip_pair = (a in tips and b in obj) or (b in tips and a in obj)
+                if (a, b) in bounded or (tip_pair and d >= TIP_MIN_DISTANCE_M):
+                    continue
+                lower = TIP_MIN_DISTANCE_M if tip_pair else MIN_DISTANCE_M
+                c = DistanceConstraint(model.plant, (a, b), model.plant_context, lower, math.inf)
+                bindings.append(prg.prog.AddConstraint(c, variables))
+                bounded.add((a, b))
+
+    q = start
+    depth = model.clearance(q, task.fingers, 0.0).depth_m
     try:
-        # Most first solutions already clear the object: then the constrained re-solve is not needed.
-        if model.min_hand_object_distance(q0) >= MIN_DISTANCE_M - PENETRATION_TOLERANCE_M:
-            return q0
-        prg = model.program(task.fingers, True)
-        _, q = _solve_program(model, prg, task, task.lower, task.upper, q0)
-        if model.min_hand_object_distance(q) < MIN_DISTANCE_M - PENETRATION_TOLERANCE_M:
-            return None
-        return q
+        bound([q_bad] if start is q_bad else [q_bad, start])
+        for _ in range(COLLISION_ROUNDS):
+            _, q = _solve_program(model, prg, task, task.lower, task.upper, q, model._collision_options)
+            last, depth = depth, model.clearance(q, task.fingers, 0.0).depth_m
+            if depth <= PENETRATION_TOLERANCE_M and _check(model, q, task).ok:
+                break
+            inside = {(a, b) for a, b, d in model._pair_distances(q, 0.0) if d < -PENETRATION_TOLERANCE_M}
+            if not inside - bounded and depth >= last:
+                break  # no new pair inside and no progress: another round would not help
+            bound([q])
     finally:
-        if fid is not None:
-            manager.RemoveDeclaration(fid)
+        for binding in bindings:
+            prg.prog.RemoveConstraint(binding)
+    return q

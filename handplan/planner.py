@@ -192,7 +192,9 @@ def plan(
     from handplan.ik import get_hand_model, solve_ik
 
     t1 = time.perf_counter()
-    model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
+    # The object's geometry is always in the model: every configuration is measured for penetration
+    # (ik collision: false only skips the collision-constrained re-solves).
+    model = get_hand_model(hand, _collision_geometry(shape))
     X_WO_fixed = None
     if options.object_position is not None and options.object_yaw is not None:
         from handplan.statics import rotation_gravity_down
@@ -221,14 +223,21 @@ def plan(
         attitude_error_rad=ik.attitude_error_rad,
         restarts=ik.restarts_used,
         collision_checked=ik.collision_checked,
+        min_hand_object_distance_m=ik.clearance.hand_object_m,
+        hand_object_pair=ik.clearance.hand_object_pair,
+        min_tip_object_distance_m=ik.clearance.tip_object_m,
+        tip_object_pair=ik.clearance.tip_object_pair,
+        min_hand_hand_distance_m=ik.clearance.hand_hand_m,
+        hand_hand_pair=ik.clearance.hand_hand_pair,
     )
     X_WO = np.asarray(ik.X_WO)
     base.update(ik=report, X_WO=X_WO, base_X_W=np.asarray(ik.X_WB), q=dict(ik.q))
-    if not ik.success:
+    if not (ik.success and ik.collision_checked):  # a configuration not measured for penetration is no plan
         timing["total"] = time.perf_counter() - t0
-        return PlanResult(
-            status=IK_FAILED, reason=ik.reason or "inverse kinematics failed", timing_s=timing, **base
-        )
+        reason = ik.reason or "inverse kinematics failed"
+        if ik.success:
+            reason = "the configuration was not checked for penetration of the object"
+        return PlanResult(status=IK_FAILED, reason=reason, timing_s=timing, **base)
 
     # Forces into W, torques (Pinocchio).
     from handplan.torques import contact_points_in_tips, hold_torques

@@ -25,6 +25,14 @@ TORQUE_EXCEEDED = "torque_exceeded"
 FRICTION_INFEASIBLE = "friction_infeasible"
 INVALID = "invalid"
 STATUSES = (OK, IK_FAILED, TORQUE_EXCEEDED, FRICTION_INFEASIBLE, INVALID)
+# IKReport's float fields that JSON writes as null when not finite (read back as NaN)
+IK_DISTANCE_KEYS = (
+    "max_tip_error_m",
+    "attitude_error_rad",
+    "min_hand_object_distance_m",
+    "min_tip_object_distance_m",
+    "min_hand_hand_distance_m",
+)
 
 
 def _jsonable(x: Any) -> Any:
@@ -53,7 +61,15 @@ class IKReport:
         max_tip_error_m: largest distance between a fingertip centre and its target, by FK [m].
         attitude_error_rad: angle between W's −z and the gravity direction carried by the object [rad].
         restarts: solves tried beyond the first.
-        collision_checked: the hand–object minimum-distance constraint held in the returned solution.
+        collision_checked: the hand–object distances were measured (with success: nothing deeper than
+            1 mm in the object); hand–hand distances are always measured.
+        min_hand_object_distance_m: smallest signed distance [m] (negative: penetration) between the
+            object and the hand geometry other than the contact tips'; hand_object_pair: [link, "object"].
+        min_tip_object_distance_m: the same for the contact tips' geometry (about 0: they touch);
+            tip_object_pair: [link, "object"].
+        min_hand_hand_distance_m: smallest signed distance [m] over the checked pairs of hand geometries;
+            hand_hand_pair: [link, link].
+        Distances are NaN (null in JSON, and in results written before they existed) when not measured.
     """
 
     success: bool = False
@@ -63,6 +79,16 @@ class IKReport:
     attitude_error_rad: float = math.nan
     restarts: int = 0
     collision_checked: bool = False
+    min_hand_object_distance_m: float = math.nan
+    hand_object_pair: tuple[str, ...] = ()
+    min_tip_object_distance_m: float = math.nan
+    tip_object_pair: tuple[str, ...] = ()
+    min_hand_hand_distance_m: float = math.nan
+    hand_hand_pair: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("hand_object_pair", "tip_object_pair", "hand_hand_pair"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
 
 
 @dataclass(frozen=True)
@@ -177,7 +203,7 @@ class PlanResult:
         if unknown:
             raise JobError(f"unknown keys in plan result: {unknown}; accepted: {sorted(known)}")
         ik = d.pop("ik", None) or {}
-        for k in ("max_tip_error_m", "attitude_error_rad"):
+        for k in IK_DISTANCE_KEYS:
             if ik.get(k) is None:
                 ik[k] = math.nan
         for k in ("tip_radius", "cost", "min_cost"):

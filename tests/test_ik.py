@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
+from penetration import PENETRATION_TOLERANCE_M, coal_hand
 
 from handplan import ik, torques
 from handplan.errors import GraspError
@@ -28,19 +31,30 @@ def _random_rotation(rng):
     )
 
 
+def random_clean_q(hand, rng):
+    """A random in-limit configuration (mimic joints follow) whose links are not inside each other (coal)."""
+    ch = coal_hand(hand.name)
+    X_WB = np.asarray(hand.X_WB, dtype=float)
+    while True:
+        q = {}
+        for j in hand.joints:
+            q[j.name] = rng.uniform(j.lower, j.upper) if j.mimic is None else None
+        for j in hand.joints:
+            if j.mimic is not None:
+                q[j.name] = j.multiplier * q[j.mimic] + j.offset
+        if min(ch.self_distances(ch.q_vector(q, X_WB), X_WB))[0] >= 0.0:
+            return q
+
+
 def make_target(hand, rng):
-    """A reachable target by construction: tips of a random in-limit q, a random object pose and normals.
+    """A reachable target by construction: tips of a random clean q, a random object pose and normals.
 
     Returns (p_OC, n_O, g_O, X_WO) with contacts at tip centre − r·n; a flat pad's normal is the one it
-    faces (n = −pad normal).
+    faces (n = −pad normal). The configuration has no links inside each other, so a solution that keeps
+    the hand out of itself exists.
     """
     pm = torques.get_pinocchio_model(hand)
-    q = {}
-    for j in hand.joints:
-        q[j.name] = rng.uniform(j.lower, j.upper) if j.mimic is None else None
-    for j in hand.joints:
-        if j.mimic is not None:
-            q[j.name] = j.multiplier * q[j.mimic] + j.offset
+    q = random_clean_q(hand, rng)
     X_WB = np.asarray(hand.X_WB, dtype=float)
     pin.framesForwardKinematics(pm.model, pm.data, pm.q_vector(q, X_WB))
     tips_W = np.array([pm.data.oMf[pm.tip_frame_ids[f]].translation for f in hand.fingers])  # (n, 3)
@@ -193,26 +207,150 @@ def test_same_seed_same_answer():
     np.testing.assert_array_equal(a.X_WO, b.X_WO)
 
 
+def _coal_distances(hand, model, res, geometry):
+    """(min over hand geometry vs the object, link; min over checked self pairs) of an IKResult, by coal."""
+    import coal
+
+    ch = coal_hand(hand.name)
+    X_WB = np.asarray(res.X_WB)
+    qv = ch.q_vector(res.q, X_WB)
+    X_WO = np.asarray(res.X_WO)
+    shape = {"box": lambda: coal.Box(*geometry.size), "sphere": lambda: coal.Sphere(geometry.size[0])}[
+        geometry.kind
+    ]()
+    obj = min(ch.object_distances(qv, X_WB, shape, coal.Transform3s(X_WO[:3, :3], X_WO[:3, 3])))
+    return obj, min(ch.self_distances(qv, X_WB))[0]
+
+
 def test_collision_free_grasp_of_a_box():
-    """Thumb against three fingers on a box: the re-solve keeps the links out of the box."""
+    """Thumb against three fingers on a box: unconstrained solves leave a link inside; the re-solve does not.
+
+    With collision=False (no constrained re-solves) every restart's solution penetrates, and the result
+    says so instead of returning one; with collision=True the re-solve finds a clean grasp.
+    """
     hand = load_hand("allegro_right")
-    box = Box((0.06, 0.14, 0.08))
+    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
     model = ik.get_hand_model(hand, box)
     p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
     n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
     g = np.array([0.0, 0.0, -1.0])
-    free = ik.solve_ik(model, p, n, g, collision=False)
+    free = ik.solve_ik(model, p, n, g, collision=False, restarts=4)
     res = ik.solve_ik(model, p, n, g, collision=True)
-    assert free.success and res.success, (free.reason, res.reason)
-    assert res.collision_checked and not free.collision_checked
-    # independent check: sample each link's collision geometry? use Drake's distance query with only the
-    # hand's own pairs filtered: the contact tips touch (≈ 0), every other link keeps out
-    q_free = model.q_full(free.q, free.X_WB, free.X_WO)
-    q_res = model.q_full(res.q, res.X_WB, res.X_WO)
-    assert model.min_hand_object_distance(q_free) < -1e-3  # without the constraint, a link is inside
-    assert model.min_hand_object_distance(q_res) >= -1e-4 - ik.TIP_CONSTRAINT_HALF_WIDTH_M
+    assert res.success and res.collision_checked, res.reason
+    (d_obj, link), d_self = _coal_distances(hand, model, res, box)
+    assert d_obj >= -ik.PENETRATION_TOLERANCE_M, link
+    assert d_self >= -ik.PENETRATION_TOLERANCE_M
     errs, att = independent_check(hand, res, p, n, g)
     assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+    # without the re-solves: not a success, and the reason's link really is inside (coal agrees on depth)
+    assert not free.success and free.collision_checked
+    (d_obj, link), _ = _coal_distances(hand, model, free, box)
+    assert d_obj < -ik.PENETRATION_TOLERANCE_M
+    assert f"link {link!r} {-d_obj * 1e3:.1f} mm inside the object" in free.reason
+    assert free.clearance.hand_object_m == pytest.approx(d_obj, abs=1e-6)
+
+
+KNOWN_GRASPS = yaml.safe_load((Path(__file__).parent / "data" / "known_grasps.yaml").read_text())
+
+
+def _pose(d):
+    X = np.eye(4)
+    X[:3, :3] = pin.rpy.rpyToMatrix(*d["rpy"])
+    X[:3, 3] = d["xyz"]
+    return X
+
+
+@pytest.mark.parametrize("name", sorted(KNOWN_GRASPS))
+def test_known_clean_grasps_are_solved_clean(name):
+    """Each known grasp (tests/data/known_grasps.yaml) has a configuration touching its contacts with no
+    link in the box or in another link (checked here by coal); the IK must find one as clean."""
+    import coal
+
+    g = KNOWN_GRASPS[name]
+    hand = load_hand(name)
+    box = ik.CollisionGeometry.box(*g["box"])
+    X_WO = _pose(g["X_WO"])
+    ch = coal_hand(name)
+    X_WB = _pose(g["X_WB"]) if "X_WB" in g else np.asarray(hand.X_WB, dtype=float)
+    qv = ch.q_vector(g["q"], X_WB)
+    known_obj = min(
+        ch.object_distances(qv, X_WB, coal.Box(*g["box"]), coal.Transform3s(X_WO[:3, :3], X_WO[:3, 3]))
+    )
+    assert known_obj[0] >= -PENETRATION_TOLERANCE_M and min(ch.self_distances(qv, X_WB))[0] >= 0.0  # premise
+    fingers = list(g["contacts"])
+    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
+    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
+    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    model = ik.get_hand_model(hand, box)
+    res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers, restarts=20)
+    assert res.success and res.collision_checked, res.reason
+    (d_obj, link), d_self = _coal_distances(hand, model, res, box)
+    assert d_obj >= -PENETRATION_TOLERANCE_M, link
+    assert d_self >= -PENETRATION_TOLERANCE_M
+    errs, att = independent_check(hand, res, p, n, g_O)
+    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+
+
+def test_clearance_reports_the_smallest_distances_measured_by_coal():
+    """The reported hand–object (tips apart), tip–object and hand–hand minima agree with coal."""
+    hand = load_hand("allegro_right")
+    sphere = ik.CollisionGeometry.sphere(0.035)
+    model = ik.get_hand_model(hand, sphere)
+    p = 0.035 * np.array([[-1.0, 0.0, 0.0], [0.6, 0.8, 0.0], [0.6, -0.8, 0.0]])
+    n = p / 0.035
+    res = ik.solve_ik(model, p, n, np.array([0.0, 0.0, -1.0]))
+    assert res.success, res.reason
+    c = res.clearance
+    assert c.clean and c.tip_object_m == pytest.approx(0.0, abs=2e-6)  # the tip spheres touch
+    ch = coal_hand(hand.name)
+    X_WB, X_WO = np.asarray(res.X_WB), np.asarray(res.X_WO)
+    qv = ch.q_vector(res.q, X_WB)
+    import coal
+
+    obj = ch.object_distances(qv, X_WB, coal.Sphere(0.035), coal.Transform3s(X_WO[:3, :3], X_WO[:3, 3]))
+    tips = {hand.tip_frames[f] for f in res.fingers}
+    d, link = min((d, link) for d, link in obj if link not in tips)
+    assert c.hand_object_m == pytest.approx(d, abs=1e-6) and c.hand_object_pair == (link, "object")
+    d_self, a, b = min(ch.self_distances(qv, X_WB))
+    assert c.hand_hand_m == pytest.approx(d_self, abs=1e-6) and set(c.hand_hand_pair) == {a, b}
+
+
+def test_self_pairs_left_out_are_those_overlapping_in_the_zero_or_nominal_pose():
+    """Only pairs that overlap in the zero or nominal pose (by coal) are left out of the self check."""
+    for name in ("allegro_right", "panda"):
+        hand = load_hand(name)
+        model = ik.get_hand_model(hand)
+        ch = coal_hand(name)
+        excluded = set(model.excluded_hand_pairs)
+        overlapping = set()
+        lo, hi = ch.model.lowerPositionLimit[ch.k0 :], ch.model.upperPositionLimit[ch.k0 :]
+        zero = pin.neutral(ch.model)
+        zero[ch.k0 :] = np.clip(0.0, lo, hi)
+        nominal = ch.q_vector({j: hand.nominal_position(j) for j in hand.joint_names}, np.eye(4))
+        nominal[ch.k0 :] = np.clip(nominal[ch.k0 :], lo, hi)
+        pairs = [(i, j) for i in range(ch.n) for j in range(i + 1, ch.n)]
+        for qv in (zero, nominal):
+            for d, a, b in ch.self_distances(qv, np.eye(4), pairs):
+                if d < -1e-9 and a != b:
+                    overlapping.add(tuple(sorted((a, b))))
+        assert excluded, name  # both hands' collision models overlap somewhere in those poses
+        assert excluded <= overlapping, (name, excluded - overlapping)
+    allegro = ik.get_hand_model(load_hand("allegro_right"))
+    assert ("link_13.0", "palm_link") in allegro.excluded_hand_pairs  # the thumb's base inside the palm box
+    assert allegro.checked_hand_pairs > 150  # the finger links against each other are all checked
+
+
+def test_fingertips_on_one_point_fail_before_any_solve():
+    """Two tip spheres asked to be at one place cannot both be: the reason names the links and the depth."""
+    hand = load_hand("allegro_right")
+    model = ik.get_hand_model(hand)
+    p = np.array([[0.03, 0.0, 0.0], [-0.03, 0.005, 0.0], [-0.03, -0.005, 0.0]])
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0], [-1.0, 0, 0]])
+    res = ik.solve_ik(model, p, n, np.array([0.0, 0.0, -1.0]))
+    assert not res.success
+    depth_mm = (2 * hand.tip_radius - 0.010) * 1e3  # 12 mm spheres, centres 10 mm apart
+    assert f"would be {depth_mm:.1f} mm inside each other" in res.reason
+    assert "'link_3.0_tip'" in res.reason and "'link_7.0_tip'" in res.reason
 
 
 def test_bad_input_raises():
@@ -231,27 +369,34 @@ def test_bad_input_raises():
         ik.solve_ik(model, p, n, g, X_WO_fixed=np.diag([1.0, -1.0, -1.0, 1.0]))  # gravity points up in O
 
 
-def test_collision_on_trifinger_excludes_only_the_touching_links():
-    """finger_edu's tip is part of its lower link's mesh: that link may touch, the others must keep out."""
+def test_trifinger_contact_links_touch_at_the_tip_and_stay_out_elsewhere():
+    """finger_edu's tip is the end of its lower link's mesh: it touches at the tip and stays out elsewhere.
+
+    The lower link touches the cube at the contact (the tip sphere, about 0) and no part of it, nor any
+    other link, is inside the cube beyond 1 mm.
+
+    The code before excluded the whole lower link from the check: this grasp came back with a lower
+    link 26 mm inside the cube.
+    """
     hand = load_hand("trifinger")
-    model = ik.get_hand_model(hand, Box((0.065, 0.065, 0.065)))
+    cube = ik.CollisionGeometry.box(0.065, 0.065, 0.065)
+    model = ik.get_hand_model(hand, cube)
     for f in hand.fingers:
         assert model.tip_geometry[f]  # found through the weld to the lower link
-    p = np.array([[0.0325, 0.0, 0.0], [-0.0325, 0.01, 0.0], [0.0, -0.0325, 0.0]])
-    n = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, -1.0, 0]])
+    # each finger on a face of its own side (finger0 is mounted at -x; finger0 on +x and finger120 on -x
+    # cross over the cube and put their middle links ~8 mm inside each other: no clean solution)
+    p = np.array([[-0.0325, 0.01, 0.0], [0.0325, 0.0, 0.0], [0.0, -0.0325, 0.0]])
+    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [0, -1.0, 0]])
     X_WO = np.eye(4)
     X_WO[2, 3] = 0.0325  # resting on the arena floor
     res = ik.solve_ik(model, p, n, np.array([0.0, 0.0, -1.0]), X_WO_fixed=X_WO)
     assert res.success and res.collision_checked, res.reason
-    q = model.q_full(res.q, res.X_WB, res.X_WO)
-    model.set_q(q)
-    query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
-    touching = {g for f in hand.fingers for g in model.tip_geometry[f]}
-    obj = set(model.object_geometry_ids)
-    for pair in query.ComputeSignedDistancePairwiseClosestPoints(0.01):
-        ids = {pair.id_A, pair.id_B}
-        if ids & obj and not ids & touching:
-            assert pair.distance >= -1e-4
+    (d_obj, link), d_self = _coal_distances(hand, model, res, cube)
+    assert d_obj >= -PENETRATION_TOLERANCE_M, link
+    assert d_self >= -PENETRATION_TOLERANCE_M
+    assert abs(res.clearance.tip_object_m) <= PENETRATION_TOLERANCE_M  # the tips touch
+    errs, att = independent_check(hand, res, p, n, np.array([0.0, 0.0, -1.0]))
+    assert errs.max() <= ik.TIP_TOLERANCE_M
 
 
 def test_model_cache_is_bounded_and_reuses_models():

@@ -1,7 +1,8 @@
 """plan() end to end on every registered hand, each ok result checked by physics it must satisfy.
 
 Independent checks (not handplan's own code paths): fingertip positions by a fresh Pinocchio model, the
-object's equilibrium from forces_W and its weight, torques recomputed with Drake's plant, JSON round trip.
+object's equilibrium from forces_W and its weight, torques recomputed with Drake's plant, penetration by
+Pinocchio + coal (tests/penetration.py), JSON round trip.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from penetration import PENETRATION_TOLERANCE_M, measure, sphere_grasps
 
 from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
 from handplan.hands import hand_names, load_hand
@@ -157,6 +159,110 @@ def test_json_round_trip_of_a_real_result(planned, tmp_path):
     assert Path(d["hand_urdf"]).is_absolute() and Path(d["hand_urdf"]).exists()
 
 
+def test_no_penetration_of_the_object_or_the_hand_itself(planned):
+    """No hand geometry (the contact links included) is inside the object or another link beyond 1 mm.
+
+    Measured with Pinocchio + coal from the URDF. The TriFinger example used to plan ok with two lower
+    links 20 and 38 mm inside the cube (only the tip geometry's touch was excluded from the check).
+    """
+    _, result = planned
+    assert result.ok, result.reason
+    m = measure(result)
+    assert m.hand_object_m >= -PENETRATION_TOLERANCE_M, (m.hand_object_link, m.hand_object_m)
+    assert m.hand_hand_m >= -PENETRATION_TOLERANCE_M, (m.hand_hand_pair, m.hand_hand_m)
+    assert result.ik.collision_checked
+    assert result.ik.min_hand_object_distance_m >= -PENETRATION_TOLERANCE_M
+    assert result.ik.min_tip_object_distance_m >= -PENETRATION_TOLERANCE_M
+    assert result.ik.min_hand_hand_distance_m >= -PENETRATION_TOLERANCE_M
+
+
+def test_random_reachable_sphere_grasps_never_penetrate():
+    """Contacts made by forward kinematics of clean random Allegro configurations on a sphere.
+
+    Each grasp is reachable without penetration by construction; on the code before this test three
+    of these 80 planned ok with a link 5 to 14 mm inside the sphere or two links inside each other. Every
+    ok plan must be clean by an independent measurement, and the result's ik distances must agree with it.
+    """
+    grasps = sphere_grasps(80, seed=2)
+    ok = 0
+    for R, contacts in grasps:
+        result = plan("allegro_right", {"shape": "sphere", "size": R, "mass": 0.1}, contacts, mu=0.8)
+        if not result.ok:
+            continue
+        ok += 1
+        m = measure(result)
+        assert m.hand_object_m >= -PENETRATION_TOLERANCE_M, (contacts, m)
+        assert m.hand_hand_m >= -PENETRATION_TOLERANCE_M, (contacts, m)
+        # the reported minimum is the same number, found by another implementation
+        assert result.ik.min_hand_object_distance_m == pytest.approx(m.non_tip_object_m, abs=1e-6)
+    assert ok >= 0.9 * len(grasps)  # clean solutions exist for all; the search finds nearly all
+
+
+def test_two_fingertips_on_one_point_is_ik_failed_naming_them():
+    """Middle and ring given the same contact: their 12 mm tip spheres would be 24 mm inside each other."""
+    contacts = dict(ALLEGRO_CONTACTS, ring=ALLEGRO_CONTACTS["middle"])
+    result = plan("allegro_right", BOX, contacts, mu=0.8)
+    assert result.status == "ik_failed"
+    assert "'link_7.0_tip'" in result.reason and "'link_11.0_tip'" in result.reason
+    assert "24.0 mm inside each other" in result.reason
+
+
+def test_links_inside_each_other_are_found_by_the_solve():
+    """Index and middle 23.2 mm apart on one face: their tip spheres just fit, their distal links do not.
+
+    The tip spheres overlap by 0.8 mm (within the 1 mm tolerance) but the 27.5 mm wide distal links
+    overlap when side by side. The code before planned it ok with the links about 5 mm inside each other;
+    now the plan is either clean or ik_failed naming the pair, and the returned configuration penetrates
+    as the reason says (measured independently).
+    """
+    contacts = {"thumb": [0.03, 0.0, 0.0], "index": [-0.03, 0.0116, 0.0], "middle": [-0.03, -0.0116, 0.0]}
+    result = plan("allegro_right", BOX, contacts, options=PlanOptions(ik_restarts=6))
+    m = measure(result)
+    if result.ok:
+        assert min(m.hand_object_m, m.hand_hand_m) >= -PENETRATION_TOLERANCE_M
+        return
+    assert result.status == "ik_failed"
+    assert "inside each other" in result.reason
+    a, b = result.ik.hand_hand_pair
+    assert f"links {a!r} and {b!r}" in result.reason
+    assert result.ik.min_hand_hand_distance_m < -PENETRATION_TOLERANCE_M
+    assert m.hand_hand_m < -PENETRATION_TOLERANCE_M  # coal sees them inside each other too
+
+
+def test_ik_collision_false_never_makes_a_penetrating_plan_ok():
+    """ik: {collision: false} skips the constrained re-solves, not the measurement.
+
+    Thumb against three fingers on a long box: the first solution has a link inside the box.
+    """
+    box = {"shape": "box", "size": [0.06, 0.14, 0.08], "mass": 0.2}
+    contacts = {"thumb": [-0.03, 0.0, 0.0], "index": [0.03, 0.045, 0.0], "middle": [0.03, 0.0, 0.0]}
+    contacts["ring"] = [0.03, -0.045, 0.0]
+    for collision in (False, True):
+        result = plan("allegro_right", box, contacts, options=PlanOptions(collision=collision, ik_restarts=3))
+        assert result.ik.collision_checked
+        m = measure(result)
+        if result.ok:
+            assert m.hand_object_m >= -PENETRATION_TOLERANCE_M and m.hand_hand_m >= -PENETRATION_TOLERANCE_M
+        else:
+            assert result.status == "ik_failed" and "inside" in result.reason
+            assert min(m.hand_object_m, m.hand_hand_m) < -PENETRATION_TOLERANCE_M
+    assert result.ok, result.reason  # with the re-solves (collision: true) a clean grasp is found
+
+
+def test_a_result_without_the_distances_still_reads():
+    """result.json files written before the ik distances existed read back, the distances unknown (NaN)."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS)
+    d = json.loads(result.to_json())
+    for key in list(d["ik"]):
+        if "distance" in key or key.endswith("_pair"):
+            del d["ik"][key]
+    back = PlanResult.from_dict(d)
+    assert np.isnan(back.ik.min_hand_object_distance_m) and back.ik.hand_object_pair == ()
+    assert back.ik.success and back.status == "ok"
+    again = PlanResult.from_dict(json.loads(result.to_json()))
+    assert again.ik == result.ik  # the pairs come back as tuples, the distances as floats
+
+
 def test_frictionless_plan_uses_the_theorem():
     result = plan("allegro_right", BOX, ALLEGRO_CONTACTS)
     assert result.status == "ok", result.reason
@@ -251,7 +357,11 @@ def test_bad_mu_and_unknown_override_joint():
 
 def test_object_position_is_honoured_by_a_fixed_base_hand():
     job = load_job(JOBS / "trifinger_cube.yaml")
-    where = (0.0, 0.0, 0.06)
+    # a position where a clean grasp exists: the free solve's, rounded to a centimetre (at the arena's
+    # centre the example's attitude leaves a lower link inside the cube whatever the fingers do)
+    free = plan(job.hand, job.object, job.contacts, job.mu)
+    assert free.status == "ok", free.reason
+    where = tuple(np.round(np.asarray(free.X_WO)[:3, 3], 2))
     result = plan(job.hand, job.object, job.contacts, job.mu, options=PlanOptions(object_position=where))
     assert result.status == "ok", result.reason
     assert np.allclose(np.asarray(result.X_WO)[:3, 3], where, atol=1e-6)
