@@ -176,6 +176,7 @@ def test_no_penetration_of_the_object_or_the_hand_itself(planned):
     assert result.ik.min_hand_hand_distance_m >= -PENETRATION_TOLERANCE_M
 
 
+@pytest.mark.slow
 def test_random_reachable_sphere_grasps_never_penetrate():
     """Contacts made by forward kinematics of clean random Allegro configurations on a sphere.
 
