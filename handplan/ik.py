@@ -434,6 +434,7 @@ class _Program:
     pad_constraints: dict[str, Any]  # finger -> PositionConstraint on a point along its pad normal
     box: Any  # BoundingBoxConstraint over all q
     gravity: tuple[Any, Any, Any]  # QuadraticConstraint evaluators: x, y components and z sign
+    posture: Any = None  # the posture cost's QuadraticCost evaluator
 
 
 class HandModel:
@@ -867,8 +868,8 @@ class HandModel:
         prog.AddConstraint(gz, q[self.object_q[:4]])
         grav.append(gz)
         W = POSTURE_WEIGHT * np.eye(self.hand_q.size)
-        prog.AddQuadraticErrorCost(W, self.q_nominal[self.hand_q], q[self.hand_q])
-        return _Program(prog, fingers, tips, pads, box, (grav[0], grav[1], grav[2]))
+        cost = prog.AddQuadraticErrorCost(W, self.q_nominal[self.hand_q], q[self.hand_q]).evaluator()
+        return _Program(prog, fingers, tips, pads, box, (grav[0], grav[1], grav[2]), cost)
 
 
 def _drake_urdf_text(hand: Hand) -> str:
@@ -1506,7 +1507,7 @@ def _collision_solve(model: HandModel, task: _Task, start: Array, q_bad: Array) 
     solves, the pairs near any that the last solve pushed inside (a round goes on from where the last
     one stopped while that pushes new pairs in or gets less deep). Each pair is its own
     ``DistanceConstraint`` (exact gradients, no penalty over a sum of pairs), added to the cached
-    kinematic program for the solve and removed after it.
+    kinematic program for the solve and removed after it; the posture cost is off meanwhile.
     """
     DistanceConstraint = _drake("multibody.inverse_kinematics").DistanceConstraint
 
@@ -1530,6 +1531,10 @@ def _collision_solve(model: HandModel, task: _Task, start: Array, q_bad: Array) 
 
     q = start
     depth = model.clearance(q, task.fingers, 0.0).depth_m
+    # A feasibility problem: the posture cost already chose q_bad (or the start); kept, it pulls the fingers
+    # back to the parallel nominal posture that made them collide.
+    Q0, b0, c0 = prg.posture.Q().copy(), prg.posture.b().copy(), prg.posture.c()
+    prg.posture.UpdateCoefficients(np.zeros_like(Q0), np.zeros_like(b0), 0.0)
     try:
         bound([q_bad] if start is q_bad else [q_bad, start])
         for _ in range(COLLISION_ROUNDS):
@@ -1544,4 +1549,5 @@ def _collision_solve(model: HandModel, task: _Task, start: Array, q_bad: Array) 
     finally:
         for binding in bindings:
             prg.prog.RemoveConstraint(binding)
+        prg.posture.UpdateCoefficients(Q0, b0, c0)
     return q

@@ -311,8 +311,12 @@ def test_clearance_reports_the_smallest_distances_measured_by_coal():
     tips = {hand.tip_frames[f] for f in res.fingers}
     d, link = min((d, link) for d, link in obj if link not in tips)
     assert c.hand_object_m == pytest.approx(d, abs=1e-6) and c.hand_object_pair == (link, "object")
-    d_self, a, b = min(ch.self_distances(qv, X_WB))
-    assert c.hand_hand_m == pytest.approx(d_self, abs=1e-6) and set(c.hand_hand_pair) == {a, b}
+    # the reported self pair is measured alike; Drake checks a superset of coal's pairs (Pinocchio merges a
+    # tip link into its finger's last body), so coal's own minimum is no smaller
+    a, b = c.hand_hand_pair
+    ij = [(i, j) for i in range(ch.n) for j in range(ch.n) if ch.link(i) == a and ch.link(j) == b]
+    assert c.hand_hand_m == pytest.approx(min(ch.self_distances(qv, X_WB, ij))[0], abs=1e-6)
+    assert min(ch.self_distances(qv, X_WB))[0] >= c.hand_hand_m - 1e-6
 
 
 def test_self_pairs_left_out_are_those_overlapping_in_the_zero_or_nominal_pose():
