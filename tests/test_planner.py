@@ -359,7 +359,7 @@ def test_bad_mu_and_unknown_override_joint():
 def test_object_position_is_honoured_by_a_fixed_base_hand():
     job = load_job(JOBS / "trifinger_cube.yaml")
     # a position where a clean grasp exists: the free solve's, rounded to a centimetre (at the arena's
-    # centre the example's attitude leaves a lower link inside the cube whatever the fingers do)
+    # centre, with the example's attitude, the search finds none: a lower link stays inside the cube)
     free = plan(job.hand, job.object, job.contacts, job.mu)
     assert free.status == "ok", free.reason
     where = tuple(np.round(np.asarray(free.X_WO)[:3, 3], 2))
