@@ -218,7 +218,9 @@ def check_plan(result: Any) -> list[str]:
             issues.append(f"joint {name!r} has no torque in the result (it needs {t:.3g} N·m)")
             continue
         reported = float(result.torques[name])
-        if abs(reported - t) > TORQUE_ABS_TOL + TORQUE_REL_TOL * abs(t):
+        # the planner's torques act at the tips as IK placed them, within TIP_POSITION_TOL_M of the contacts
+        lever_tol = TIP_POSITION_TOL_M * float(np.linalg.norm(f_W, axis=1).sum())
+        if abs(reported - t) > TORQUE_ABS_TOL + TORQUE_REL_TOL * abs(t) + lever_tol:
             issues.append(f"joint {name!r}: reported torque {reported:.6g} N·m, τ = g + ΣJᵀf gives {t:.6g}")
         limit = result.effort_limits.get(name)
         if limit is None or abs(t) > float(limit) * (1 + 1e-9):

@@ -327,7 +327,6 @@ def test_cli_simulate_exit_codes(tmp_path, capsys):
 # ------------------------------------------------------------------------------------------- examples
 KNOWN_DROPS = {  # the planner's optimum sits on the friction cone's edge; planning margins will fix these
     "panda": "the pinch's pads are at friction use 1.00: the box slides out",
-    "trifinger": "finger0 idle, the others on the cone edge: the cube turns 8.7°",
 }
 
 

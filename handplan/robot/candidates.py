@@ -609,10 +609,11 @@ def surface_query(shape: Shape, seed: int = 0) -> SurfaceQuery:
 
 
 def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array | None = None) -> Array:
-    """(M,) the smallest hand–object signed distance [m] at each candidate's sampled configuration.
+    """(M,) the smallest signed distance [m] of each candidate's sampled configuration.
 
-    The object sits at the candidate's ``X_BO``; the tips of the candidate's fingers are left out (they
-    must touch). Uses the Drake model :func:`handplan.robot.ik.get_hand_model` builds for the planner.
+    Its links (the tips of the candidate's fingers left out: they must touch) against the object and against
+    each other. The object sits at the candidate's ``X_BO``. Uses the Drake model
+    :func:`handplan.robot.ik.get_hand_model` builds for the planner.
 
     Args:
         model: a :class:`handplan.robot.ik.HandModel` with the object's collision geometry.
@@ -620,9 +621,6 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
         cands: the candidates.
         X_WB: (4, 4) the base pose in W (default: the identity for a floating hand, the mount otherwise).
     """
-    from handplan._pydrake import pydrake as _drake
-
-    geometry = _drake("geometry")
     hand = model.hand
     X_WB = np.eye(4) if X_WB is None else np.asarray(X_WB, dtype=float)
     if not hand.floating:
@@ -630,21 +628,10 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
     out = np.full(len(cands), math.inf)
     if not model.object_geometry_ids or len(cands) == 0:
         return out
-    touching = [g for f in cands.fingers for g in model.tip_geometry[f]]
-    with model._lock:
-        manager = model.scene_graph.collision_filter_manager(model.sg_context)
-        fid = None
-        if touching:
-            fid = manager.ApplyTransient(
-                geometry.CollisionFilterDeclaration().ExcludeBetween(
-                    geometry.GeometrySet(touching), geometry.GeometrySet(model.object_geometry_ids)
-                )
-            )
-        try:
-            for m in range(len(cands)):
-                q = model.q_full(cands.q_dict(ws, m), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
-                out[m] = model.min_hand_object_distance(q)
-        finally:
-            if fid is not None:
-                manager.RemoveDeclaration(fid)
+    with model._lock:  # the model's own measure: tips apart, other links against the object and each other
+        for m in range(len(cands)):
+            q = model.q_full(cands.q_dict(ws, m), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
+            c = model.clearance(q, cands.fingers)
+            d = [x for x in (c.hand_object_m, c.hand_hand_m) if not math.isnan(x)]
+            out[m] = min(d, default=math.inf)
     return out
