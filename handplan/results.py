@@ -21,7 +21,8 @@ from handplan.errors import JobError
 
 __all__ = ["SCHEMA_VERSION", "STATUSES", "IKReport", "PlanResult", "read_result", "write_result"]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: the base pose is X_WB (version 1 called it base_X_W)
+RENAMED_IN_V2 = {"base_X_W": "X_WB"}  # version-1 key -> version-2 key
 NEW_FILE_MODE = 0o666  # permissions of written files before the umask, as Python's open() uses
 OK = "ok"
 IK_FAILED = "ik_failed"
@@ -122,7 +123,7 @@ class PlanResult:
         mu_assumed: True when the job gave no friction and ``mu`` is the default
             :data:`handplan.run.jobs.DEFAULT_MU` (rubber fingertips on common objects).
         cost: Σ‖f_i‖² at the chosen attitude [N²]; min_cost the theorem's bound (m g)²/n [N²].
-        X_WO: (4, 4) pose of O in W; base_X_W (4, 4) pose of the URDF root in W (fixed bases too).
+        X_WO: (4, 4) pose of O in W; X_WB (4, 4) pose of the URDF root in W (fixed bases too).
         q: joint name → position [rad or m] of the hand's movable joints.
         forces_W: (n, 3) force of each finger on the object, in W [N].
         torques: joint → torque holding the grasp [N·m]; effort_limits joint → limit [N·m].
@@ -153,7 +154,7 @@ class PlanResult:
     cost: float = math.nan
     min_cost: float = math.nan
     X_WO: list[list[float]] = field(default_factory=list)
-    base_X_W: list[list[float]] = field(default_factory=list)
+    X_WB: list[list[float]] = field(default_factory=list)
     q: dict[str, float] = field(default_factory=dict)
     forces_W: list[list[float]] = field(default_factory=list)
     torques: dict[str, float] = field(default_factory=dict)
@@ -174,7 +175,7 @@ class PlanResult:
             "gravity_dir_O",
             "theorem_gravity_dir_O",
             "X_WO",
-            "base_X_W",
+            "X_WB",
             "forces_W",
             "wrist_wrench_W",
         ):
@@ -213,7 +214,15 @@ class PlanResult:
         if not isinstance(d, dict) or "status" not in d:
             raise JobError("a plan result must be a JSON object with a 'status' key")
         d = dict(d)
-        d.pop("schema_version", None)
+        version = d.pop("schema_version", 1)
+        if not isinstance(version, int) or isinstance(version, bool) or not 1 <= version <= SCHEMA_VERSION:
+            raise JobError(
+                f"plan result schema_version {version!r} is not one this handplan reads (1 to {SCHEMA_VERSION})"
+            )
+        if version == 1:
+            for old, new in RENAMED_IN_V2.items():
+                if old in d:
+                    d[new] = d.pop(old)
         known = set(cls.__dataclass_fields__)
         unknown = sorted(set(d) - known)
         if unknown:

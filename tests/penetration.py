@@ -140,7 +140,7 @@ def object_shape(obj: Mapping) -> tuple[coal.CollisionGeometry, np.ndarray]:
 def measure(result: PlanResult) -> Measured:
     """The smallest distances of a planned configuration, measured with Pinocchio + coal."""
     ch = coal_hand(result.hand)
-    X_WB = np.asarray(result.base_X_W, dtype=float)
+    X_WB = np.asarray(result.X_WB, dtype=float)
     qv = ch.q_vector(result.q, X_WB)
     shape, X_OG = object_shape(result.object)
     X_WG = np.asarray(result.X_WO, dtype=float) @ X_OG

@@ -174,7 +174,7 @@ def check_plan(result: Any) -> list[str]:
     floating = result.wrist_wrench_W is not None
     hm = _hand_models(result.hand_urdf, result.hand, floating)
     model, data = hm.model, hm.data
-    X_WB = np.asarray(result.base_X_W, dtype=float)
+    X_WB = np.asarray(result.X_WB, dtype=float)
     try:
         qv = _q_vector(hm, result.q, X_WB)
     except KeyError as e:

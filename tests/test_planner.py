@@ -57,7 +57,7 @@ def _pinocchio_tip_positions(result: PlanResult) -> np.ndarray:
         joint = model.joints[model.getJointId(name)]
         q[joint.idx_q] = value
     pin.framesForwardKinematics(model, data, q)
-    X_WB = np.asarray(result.base_X_W)
+    X_WB = np.asarray(result.X_WB)
     tips = []
     for finger in result.fingers:
         p_BT = data.oMf[model.getFrameId(hand.tip_frames[finger])].translation
@@ -115,7 +115,7 @@ def test_torques_agree_with_drake(planned):
         parser.package_map().Add(name, str(path))
     parser.AddModels(result.hand_urdf)
     root = plant.GetFrameByName(hand.root_link)
-    X_WB = RigidTransform(np.asarray(result.base_X_W))
+    X_WB = RigidTransform(np.asarray(result.X_WB))
     if not hand.floating:
         plant.WeldFrames(plant.world_frame(), root, X_WB)
     plant.Finalize()
@@ -149,7 +149,7 @@ def test_json_round_trip_of_a_real_result(planned, tmp_path):
     back = PlanResult.from_dict(json.loads(text))
     assert back.to_dict() == result.to_dict()
     d = result.to_dict()
-    assert np.asarray(d["X_WO"]).shape == (4, 4) and np.asarray(d["base_X_W"]).shape == (4, 4)
+    assert np.asarray(d["X_WO"]).shape == (4, 4) and np.asarray(d["X_WB"]).shape == (4, 4)
     assert np.asarray(d["forces_W"]).shape == (len(d["fingers"]), 3)
     assert Path(d["hand_urdf"]).is_absolute() and Path(d["hand_urdf"]).exists()
 

@@ -23,7 +23,7 @@ REQUIRED = {
     "gravity_dir_O",
     "cost",
     "X_WO",
-    "base_X_W",
+    "X_WB",
     "q",
     "forces_W",
     "torques",
@@ -99,3 +99,17 @@ def test_result_files_from_before_the_friction_fields_still_read():
         _result().to_dict() | {"mu": 0.5, "mu_assumed": True, "theorem_pushes": False}
     )
     assert full.mu == 0.5 and full.mu_assumed is True and full.theorem_pushes is False
+
+
+def test_a_version_1_file_is_read_with_its_base_pose_renamed(tmp_path):
+    X = [[1.0, 0, 0, 0.1], [0, 1.0, 0, 0.2], [0, 0, 1.0, 0.3], [0, 0, 0, 1.0]]
+    d = _result().to_dict()
+    assert d["schema_version"] == 2 and "base_X_W" not in d
+    d.pop("X_WB")
+    d.update(schema_version=1, base_X_W=X)
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps(d))
+    assert read_result(path).X_WB == X
+    d["schema_version"] = 3  # a file from a newer handplan
+    with pytest.raises(JobError, match="schema_version 3"):
+        PlanResult.from_dict(d)

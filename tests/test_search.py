@@ -53,7 +53,7 @@ def _pinocchio_tips_W(result) -> np.ndarray:
     for name, value in result.q.items():
         q[model.joints[model.getJointId(name)].idx_q] = value
     pin.framesForwardKinematics(model, data, q)
-    X_WB = np.asarray(result.base_X_W)
+    X_WB = np.asarray(result.X_WB)
     return np.array(
         [
             X_WB[:3, :3] @ data.oMf[model.getFrameId(hand.tip_frames[f])].translation + X_WB[:3, 3]
@@ -75,7 +75,7 @@ def _drake_torques(result) -> dict[str, float]:
         parser.package_map().Add(name, str(path))
     parser.AddModels(result.hand_urdf)
     root = plant.GetFrameByName(hand.root_link)
-    X_WB = RigidTransform(np.asarray(result.base_X_W))
+    X_WB = RigidTransform(np.asarray(result.X_WB))
     if not hand.floating:
         plant.WeldFrames(plant.world_frame(), root, X_WB)
     plant.Finalize()

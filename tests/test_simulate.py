@@ -91,7 +91,7 @@ def test_a_plan_whose_fingers_would_pull_fails():
     f_n = -np.einsum("ij,ij->i", f_push, n_W)  # (n,) push along −n > 0
     assert np.all(f_n > 0)
     f_pull = f_push + 2.0 * f_n[:, None] * n_W  # same tangential part, normal part pulling
-    X_WB = np.asarray(result.base_X_W)
+    X_WB = np.asarray(result.X_WB)
     p_TC = contact_points_in_tips(hand, result.q, X_WB, n_W, fingers=result.fingers)
     tq = hold_torques(
         hand, result.q, X_WB, f_pull, p_TC, fingers=result.fingers, effort_limits=result.effort_limits
@@ -152,7 +152,7 @@ def test_contact_geometry_touches_the_object_where_the_plan_puts_it(hand):
     sp = get_sim_plant(
         h, object_from_dict(result.object), float(result.mu), result.effort_limits, fingers=result.fingers
     )
-    X_SW = sp.X_SW(np.asarray(result.base_X_W))
+    X_SW = sp.X_SW(np.asarray(result.X_WB))
     with sp.lock:
         sp.reset(result.q, X_SW @ np.asarray(result.X_WO), np.zeros(3))
         query = sp.scene_graph.get_query_output_port().Eval(sp.scene_graph.GetMyContextFromRoot(sp.context))
@@ -210,7 +210,7 @@ def test_gravity6_feedforward_is_what_drake_computes_for_that_gravity():
         hand, object_from_dict(result.object), float(result.mu), result.effort_limits, fingers=result.fingers
     )
     JacobianWrtVariable = pytest.importorskip("pydrake.multibody.tree").JacobianWrtVariable
-    X_SW = sp.X_SW(np.asarray(result.base_X_W))
+    X_SW = sp.X_SW(np.asarray(result.X_WB))
     R_WO = np.asarray(result.X_WO)[:3, :3]
     n_S = normals_W(result) @ X_SW[:3, :3].T
     plant, ctx = sp.plant, sp.scratch_context

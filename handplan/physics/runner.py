@@ -61,7 +61,7 @@ class Case:
     def __init__(self, result: PlanResult, hand: Hand, sp: SimPlant, mu: float) -> None:
         self.result, self.hand, self.sp, self.mu = result, hand, sp, mu
         self.fingers = tuple(result.fingers)
-        self.X_WB = np.asarray(result.base_X_W, dtype=float)
+        self.X_WB = np.asarray(result.X_WB, dtype=float)
         self.X_SW = sp.X_SW(self.X_WB)
         self.X_WS = np.linalg.inv(self.X_SW)
         self.X_WO = np.asarray(result.X_WO, dtype=float)

@@ -244,7 +244,7 @@ def plan(
         hand_hand_pair=ik.clearance.hand_hand_pair,
     )
     X_WO = np.asarray(ik.X_WO)
-    base.update(ik=report, X_WO=X_WO, base_X_W=np.asarray(ik.X_WB), q=dict(ik.q))
+    base.update(ik=report, X_WO=X_WO, X_WB=np.asarray(ik.X_WB), q=dict(ik.q))
     if not (ik.success and ik.collision_checked):  # a configuration not measured for penetration is no plan
         timing["total"] = time.perf_counter() - t0
         reason = ik.reason or "inverse kinematics failed"

@@ -52,7 +52,7 @@ class PosedHand:
         model: the ``pinocchio.Model`` of the URDF (fixed base: its root is placed by ``X_WB``).
         visual: its visual ``pinocchio.GeometryModel`` (meshes loaded, scaled by the URDF's ``scale``).
         q: (nq,) the configuration; continuous joints as (cos, sin).
-        X_WB: (4, 4) pose of the URDF root B in W (the result's ``base_X_W``).
+        X_WB: (4, 4) pose of the URDF root B in W (the result's ``X_WB``).
     """
 
     model: Any
@@ -72,7 +72,7 @@ def pose_hand(result: PlanResult) -> PosedHand:
     urdf = str(result.hand_urdf)
     if not Path(urdf).is_file():
         raise HandError(f"the result's hand URDF {urdf!r} does not exist")
-    model = pin.buildModelFromUrdf(urdf)  # fixed base: the URDF root is placed by base_X_W
+    model = pin.buildModelFromUrdf(urdf)  # fixed base: the URDF root is placed by X_WB
     visual = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs=package_dirs(result))
     q = pin.neutral(model)
     for name, value in result.q.items():
@@ -82,7 +82,7 @@ def pose_hand(result: PlanResult) -> PosedHand:
                 q[j.idx_q] = value
             elif j.nq == 2:  # continuous joints: (cos, sin)
                 q[j.idx_q : j.idx_q + 2] = [math.cos(value), math.sin(value)]
-    return PosedHand(model, visual, q, as_pose(result.base_X_W, "base_X_W"))
+    return PosedHand(model, visual, q, as_pose(result.X_WB, "X_WB"))
 
 
 def draw_hand(

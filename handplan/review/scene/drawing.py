@@ -3,7 +3,7 @@
 :func:`build_scene` draws a :class:`~handplan.results.PlanResult` into a ``meshcat.Visualizer`` (a live
 one, or the recorder of :mod:`.page`):
 
-* the hand at its planned configuration ``q`` with its URDF root at ``base_X_W`` (:mod:`._hand`), each
+* the hand at its planned configuration ``q`` with its URDF root at ``X_WB`` (:mod:`._hand`), each
   link coloured by the torque use of the joint moving it;
 * the object at ``X_WO``, semi-transparent so the arrows inside it show;
 * a black dot at each contact point;
