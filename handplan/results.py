@@ -19,7 +19,16 @@ import numpy as np
 
 from handplan.errors import JobError
 
-__all__ = ["SCHEMA_VERSION", "STATUSES", "IKReport", "PlanResult", "read_result", "write_result"]
+__all__ = [
+    "SCHEMA_VERSION",
+    "STATUSES",
+    "IKReport",
+    "PlanResult",
+    "read_json",
+    "read_result",
+    "write_result",
+    "write_text_atomic",
+]
 
 SCHEMA_VERSION = 2  # 2: the base pose is X_WB (version 1 called it base_X_W)
 RENAMED_IN_V2 = {"base_X_W": "X_WB"}  # version-1 key -> version-2 key
@@ -274,13 +283,17 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     return path
 
 
-def read_result(path: str | Path) -> PlanResult:
-    """Read a result.json written by :func:`write_result` or ``handplan plan``."""
+def read_json(path: str | Path, what: str) -> Any:
+    """The JSON content of a file the user names (``what``: e.g. "result file"), or a JobError naming it."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        return json.loads(path.read_text())
     except FileNotFoundError:
-        raise JobError(f"result file {str(path)!r} does not exist") from None
+        raise JobError(f"{what} {str(path)!r} does not exist") from None
     except json.JSONDecodeError as e:
-        raise JobError(f"result file {str(path)!r} is not valid JSON: {e}") from None
-    return PlanResult.from_dict(data)
+        raise JobError(f"{what} {str(path)!r} is not valid JSON: {e}") from None
+
+
+def read_result(path: str | Path) -> PlanResult:
+    """Read a result.json written by :func:`write_result` or ``handplan plan``."""
+    return PlanResult.from_dict(read_json(path, "result file"))

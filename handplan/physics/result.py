@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from handplan.errors import JobError, SimulationError
+from handplan.results import read_json, write_text_atomic
 
 __all__ = [
     "SIMULATION_SCHEMA_VERSION",
@@ -191,22 +192,12 @@ class SimulationResult:
 
 
 def write_simulation(result: SimulationResult, path: str | Path) -> Path:
-    """Write simulation.json atomically (a temporary file renamed into place)."""
+    """Write simulation.json atomically (:func:`handplan.results.write_text_atomic`); folders are created."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(result.to_json() + "\n")
-    tmp.replace(path)
-    return path
+    return write_text_atomic(path, result.to_json() + "\n")
 
 
 def read_simulation(path: str | Path) -> SimulationResult:
     """Read a simulation.json written by :func:`write_simulation` or ``handplan simulate``."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise JobError(f"simulation file {str(path)!r} does not exist") from None
-    except json.JSONDecodeError as e:
-        raise JobError(f"simulation file {str(path)!r} is not valid JSON: {e}") from None
-    return SimulationResult.from_dict(data)
+    return SimulationResult.from_dict(read_json(path, "simulation file"))

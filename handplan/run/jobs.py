@@ -268,8 +268,8 @@ def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job
     )
 
 
-def load_job(path: str | Path) -> Job:
-    """Read and validate a YAML job file; relative paths in it resolve against its folder."""
+def read_job_yaml(path: str | Path) -> Any:
+    """The YAML content of a job file (plan or search), or a JobError naming the file and what is wrong."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -277,7 +277,13 @@ def load_job(path: str | Path) -> Job:
         raise JobError(f"job file {str(path)!r} does not exist") from None
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
         raise JobError(f"job file {str(path)!r} cannot be read: {e}") from None
-    data = load_yaml(text, source=str(path))
+    return load_yaml(text, source=str(path))
+
+
+def load_job(path: str | Path) -> Job:
+    """Read and validate a YAML job file; relative paths in it resolve against its folder."""
+    path = Path(path)
+    data = read_job_yaml(path)
     try:
         return job_from_dict(data, base_dir=path.resolve().parent, source=str(path))
     except HandplanError:

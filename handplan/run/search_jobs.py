@@ -26,7 +26,7 @@ from typing import Any
 
 from handplan.core.regions import REGION_KINDS, Region, regions_from_list
 from handplan.errors import JobError
-from handplan.run.jobs import JOB_KEYS, PlanOptions, job_from_dict, load_yaml
+from handplan.run.jobs import JOB_KEYS, PlanOptions, job_from_dict, read_job_yaml
 
 __all__ = ["SEARCH_JOB_KEYS", "SEARCH_KEYS", "SearchJob", "load_search_job", "search_job_from_dict"]
 
@@ -158,12 +158,4 @@ def search_job_from_dict(d: Any, base_dir: str | Path | None = None, source: str
 def load_search_job(path: str | Path) -> SearchJob:
     """Read and validate a YAML search job; relative paths in it resolve against its folder."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise JobError(f"job file {str(path)!r} does not exist") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
-        raise JobError(f"job file {str(path)!r} cannot be read: {e}") from None
-    return search_job_from_dict(
-        load_yaml(text, source=str(path)), base_dir=path.resolve().parent, source=str(path)
-    )
+    return search_job_from_dict(read_job_yaml(path), base_dir=path.resolve().parent, source=str(path))
