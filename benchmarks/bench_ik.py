@@ -42,7 +42,7 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
     )
 
 
-def make_target(model: ik.HandModel, rng: np.random.Generator):
+def make_target(model: ik.DrakeHandModel, rng: np.random.Generator):
     hand = model.hand
     q = model.q_nominal.copy()
     while True:
@@ -102,7 +102,7 @@ def _cold_ms(name: str, n_targets: int, seed: int) -> float:
     times = []
     for k, (p, n, g) in enumerate(targets):
         t0 = time.perf_counter()
-        model = ik.HandModel(hand)
+        model = ik.DrakeHandModel(hand)
         ik.solve_ik(model, p, n, g, seed=k)
         times.append(time.perf_counter() - t0)
     return 1e3 * float(np.median(times))

@@ -54,7 +54,7 @@ def _rate(jobs: list[dict], mu: float | None) -> tuple[float, int]:
 def _cold_plan_s(jobs: list[dict]) -> float:
     times = []
     for c in jobs:
-        ik._MODEL_CACHE.clear()  # noqa: SLF001 - the baseline rebuilds per grasp on purpose
+        ik.clear_model_cache()  # the baseline rebuilds per grasp on purpose
         torques._cached_model.cache_clear()  # noqa: SLF001
         t0 = time.perf_counter()
         plan("allegro_right", BOX, c)

@@ -43,7 +43,7 @@ def bench(name: str, duration: float, repeats: int) -> dict:
     result = plan_job(load_job(JOBS / f"{EXAMPLE[name]}.yaml"))
     if not result.ok:
         raise AssertionError(f"{name}: the example plan is {result.status}: {result.reason}")
-    sim_plant._CACHE.clear()  # noqa: SLF001 - the baseline builds the plant per simulation on purpose
+    sim_plant.clear_plant_cache()  # the baseline builds the plant per simulation on purpose
     t0 = time.perf_counter()
     cold = simulate(result, ["hold"], duration_s=duration)
     cold_s = time.perf_counter() - t0

@@ -136,7 +136,7 @@ def test_a_reset_plant_reproduces_a_fresh_plants_run():
     from handplan.physics import plant as sim_plant
 
     result = planned("panda_pinch")
-    sim_plant._CACHE.clear()  # noqa: SLF001 - a fresh plant on purpose
+    sim_plant.clear_plant_cache()  # a fresh plant on purpose
     fresh = simulate(result, duration_s=0.3).test("hold")
     simulate(result, ["gravity6"], duration_s=0.1)  # other gravity, other commands, in between
     again = simulate(result, duration_s=0.3).test("hold")

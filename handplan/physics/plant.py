@@ -36,10 +36,10 @@ deepest link on every finger's path), B the hand base.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import threading
-from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -71,6 +71,7 @@ __all__ = [
     "LINK_GEOMETRY",
     "TIME_STEP_S",
     "SimPlant",
+    "clear_plant_cache",
     "default_gains",
     "get_sim_plant",
 ]
@@ -481,8 +482,22 @@ class SimPlant:
         return {name: float(tau_g[self.joint_v[name]]) for name in self.joint_v}
 
 
-_CACHE: OrderedDict[tuple[Any, ...], SimPlant] = OrderedDict()
-_CACHE_LOCK = threading.Lock()
+_BUILD_LOCK = threading.Lock()  # one build when threads ask for the same plant at once
+
+
+@functools.lru_cache(maxsize=PLANT_CACHE_SIZE)
+def _cached_plant(
+    hand: Hand,
+    shape: Shape,
+    mu: float,
+    effort_limits: tuple[tuple[str, float], ...],
+    contact: str,
+    link_geometry: str,
+    fingers: tuple[str, ...] | None,
+) -> SimPlant:
+    return SimPlant(
+        hand, shape, mu, dict(effort_limits), contact=contact, link_geometry=link_geometry, fingers=fingers
+    )
 
 
 def get_sim_plant(
@@ -495,31 +510,25 @@ def get_sim_plant(
     link_geometry: str = "tips",
     fingers: Sequence[str] | None = None,
 ) -> SimPlant:
-    """The cached :class:`SimPlant` for these arguments (built on first use, least recently used dropped)."""
-    key = (
-        hand.name,
-        str(hand.urdf),
-        tuple(hand.fingers),
-        tuple(sorted(hand.tip_frames.items())),
-        float(hand.tip_radius),
-        tuple(np.asarray(hand.X_WB, dtype=float).ravel().round(12)),
-        tuple(sorted((k, repr(v)) for k, v in shape.to_dict().items())),
-        float(mu),
-        tuple(sorted((k, float(v)) for k, v in effort_limits.items())),
-        contact,
-        link_geometry,
-        tuple(hand.fingers if fingers is None else fingers),
-        tuple(sorted(hand.pd_overrides.items())),
-    )
-    with _CACHE_LOCK:
-        plant = _CACHE.get(key)
-        if plant is None:
-            plant = SimPlant(
-                hand, shape, mu, effort_limits, contact=contact, link_geometry=link_geometry, fingers=fingers
-            )
-            _CACHE[key] = plant
-            while len(_CACHE) > PLANT_CACHE_SIZE:
-                _CACHE.popitem(last=False)
-        else:
-            _CACHE.move_to_end(key)
-        return plant
+    """The cached :class:`SimPlant` for these arguments (built on first use, least recently used dropped).
+
+    Cached by value: the hand by :attr:`Hand.key <handplan.robot.hands.Hand>`, the shape by its job-file
+    dict (shapes compare by value), the rest as given; at most ``PLANT_CACHE_SIZE`` plants are kept.
+    """
+    limits = tuple(sorted((k, float(v)) for k, v in effort_limits.items()))
+    with _BUILD_LOCK:
+        return _cached_plant(
+            hand,
+            shape,
+            float(mu),
+            limits,
+            contact,
+            link_geometry,
+            None if fingers is None else tuple(fingers),
+        )
+
+
+def clear_plant_cache() -> None:
+    """Drop every cached simulation plant (a fresh plant on purpose: a test's or a benchmark's cold start)."""
+    with _BUILD_LOCK:
+        _cached_plant.cache_clear()

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from handplan.core.statics import DEFAULT_GRAVITY
+from handplan.core.statics import DEFAULT_GRAVITY, rotation_gravity_down
 from handplan.physics.geometry import quaternion_wxyz
 from handplan.physics.plant import TIME_STEP_S, SimPlant
 from handplan.physics.result import SimulationTest
@@ -31,7 +31,6 @@ Array = NDArray[np.float64]
 RECORD_PERIOD_S = 0.02  # sample period of the recorded time series [s]
 STEADY_WINDOW_S = 0.5  # steady contact forces: the mean over the last this much of a test [s]
 M_TO_MM = 1e3
-ANTIPARALLEL_TOL = 1e-9  # 1 + cos(angle) below which a direction counts as straight up [-]
 
 
 # --------------------------------------------------------------------------------------------- frames
@@ -41,17 +40,6 @@ def rotation_angle_deg(R: Array) -> float:
 
 def quat_wxyz(R: Array) -> list[float]:
     return [float(x) for x in quaternion_wxyz(R)]
-
-
-def rotation_to_down(d: Array) -> Array:
-    """A rotation R with R d = −ẑ (d a unit vector)."""
-    down = np.array([0.0, 0.0, -1.0])
-    v = np.cross(d, down)
-    c = float(d @ down)
-    if 1.0 + c < ANTIPARALLEL_TOL:  # d points up: a half turn about x
-        return np.diag([1.0, -1.0, -1.0])
-    vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + vx + vx @ vx / (1.0 + c)
 
 
 # --------------------------------------------------------------------------------------------- commands
@@ -100,7 +88,7 @@ class Case:
         # hold_torques takes gravity along −z of its world: express the pose and forces in a world W'
         # rotated so that this gravity direction is −z' (joint torques do not depend on the world frame).
         d_W = R_WO @ np.asarray(d_O, dtype=float)
-        R = rotation_to_down(d_W / np.linalg.norm(d_W))
+        R = rotation_gravity_down(d_W)  # R d_W = −ẑ
         X_W2B = np.eye(4)
         X_W2B[:3, :3] = R @ self.X_WB[:3, :3]
         X_W2B[:3, 3] = R @ self.X_WB[:3, 3]

@@ -15,7 +15,7 @@ from handplan._lazy import lazy_getattr
 _NAMES = {
     **dict.fromkeys(("Hand", "load_hand", "hand_names"), "handplan.robot.hands"),
     **dict.fromkeys(("Shape", "object_from_dict"), "handplan.robot.objects"),
-    **dict.fromkeys(("HandModel", "IKResult", "get_hand_model", "solve_ik"), "handplan.robot.ik"),
+    **dict.fromkeys(("DrakeHandModel", "IKResult", "get_hand_model", "solve_ik"), "handplan.robot.ik"),
     **dict.fromkeys(("TorqueResult", "hold_torques"), "handplan.robot.torques"),
 }
 __all__ = sorted(_NAMES)

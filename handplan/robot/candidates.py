@@ -615,7 +615,7 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
     must touch). Uses the Drake model :func:`handplan.robot.ik.get_hand_model` builds for the planner.
 
     Args:
-        model: a :class:`handplan.robot.ik.HandModel` with the object's collision geometry.
+        model: a :class:`handplan.robot.ik.DrakeHandModel` with the object's collision geometry.
         ws: the workspace the candidates were sampled from.
         cands: the candidates.
         X_WB: (4, 4) the base pose in W (default: the identity for a floating hand, the mount otherwise).

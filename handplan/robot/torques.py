@@ -164,8 +164,7 @@ class PinocchioHandModel:
         # J: (6, nv), linear rows first
         R_WT = self.data.oMf[fid].rotation
         r = R_WT @ np.asarray(p_TC, dtype=float)  # (3,) offset of C from the tip origin, in W
-        rx = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
-        return J[:3] - rx @ J[3:]  # v_C = v_T + ω × r
+        return J[:3] - pin.skew(r) @ J[3:]  # v_C = v_T + ω × r
 
 
 _BUILD_LOCK = threading.Lock()  # one build per hand when threads ask for the same model at once

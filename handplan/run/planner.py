@@ -85,20 +85,6 @@ def _ordered_contacts(
     return fingers, p
 
 
-def _collision_geometry(obj: Shape) -> Any:
-    from handplan.robot.ik import CollisionGeometry
-
-    d = obj.to_dict()
-    kind = d["shape"]
-    if kind == "box":
-        return CollisionGeometry.box(*d["size"])
-    if kind == "sphere":
-        return CollisionGeometry.sphere(d["size"])
-    if kind == "cylinder":
-        return CollisionGeometry.cylinder(*d["size"])
-    return CollisionGeometry.convex(obj.as_trimesh().convex_hull.vertices)
-
-
 def plan(
     hand: Hand | str,
     obj: Shape | Mapping[str, Any],
@@ -202,12 +188,12 @@ def plan(
     timing["attitude"] = time.perf_counter() - t0
 
     # Inverse kinematics (Drake).
-    from handplan.robot.ik import get_hand_model, solve_ik
+    from handplan.robot.ik import as_collision_geometry, get_hand_model, solve_ik
 
     t1 = time.perf_counter()
     # The object's geometry is always in the model: every configuration is measured for penetration
     # (ik collision: false only skips the collision-constrained re-solves).
-    model = get_hand_model(hand, _collision_geometry(shape))
+    model = get_hand_model(hand, as_collision_geometry(shape))
     X_WO_fixed = None
     if options.object_position is not None and options.object_yaw is not None:
         from handplan.core.statics import rotation_gravity_down

@@ -324,9 +324,9 @@ def search(
         score_candidates,
         surface_query,
     )
-    from handplan.robot.ik import get_hand_model
+    from handplan.robot.ik import as_collision_geometry, get_hand_model
     from handplan.robot.workspace import sample_workspace
-    from handplan.run.planner import _as_hand, _as_object, _collision_geometry, plan
+    from handplan.run.planner import _as_hand, _as_object, plan
 
     t0 = time.perf_counter()
     timing: dict[str, float] = {}
@@ -363,7 +363,7 @@ def search(
         X_WB = np.asarray(hand.X_WB, dtype=float)
         p_BO = X_WB[:3, :3].T @ (np.asarray(options.object_position) - X_WB[:3, 3])
     surface = surface_query(shape)
-    model = get_hand_model(hand, _collision_geometry(shape) if options.collision else None)
+    model = get_hand_model(hand, as_collision_geometry(shape) if options.collision else None)
     verified: list[tuple[int, float, PlanResult]] = []
     funnel: dict[str, int] = {}
     counts = {"clear": 0, "planned": 0}

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan.core._arrays import readonly
+from handplan.core.rotations import skew
 from handplan.core.statics._vectors import cross3
 from handplan.errors import GraspError
 
@@ -212,9 +213,9 @@ def grasp_matrix(contacts: ArrayLike) -> Array:
         G[2, 1::2] = p[:, 0]
         return G
     G = np.zeros((6, 3 * n))
-    for i, (x, y, z) in enumerate(p):
+    for i, p_i in enumerate(p):
         G[:3, 3 * i : 3 * i + 3] = np.eye(3)
-        G[3:, 3 * i : 3 * i + 3] = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+        G[3:, 3 * i : 3 * i + 3] = skew(p_i)  # the moment p_i × f_i
     return G
 
 

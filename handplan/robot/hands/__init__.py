@@ -5,8 +5,8 @@ fingertip, the fingertip sphere radius, whether the base is fixed or floating, a
 nominal posture and effort-limit overrides. :func:`load_hand` validates it against the URDF (parsed once
 with ``xml.etree``) and returns an immutable :class:`Hand`.
 
-This package imports only the standard library, numpy and PyYAML: Drake and Pinocchio consume a
-:class:`Hand` (``hand.urdf``, ``hand.package_map``) but are never imported here.
+This package imports only the standard library, numpy, scipy (a mount's rotation) and PyYAML: Drake and
+Pinocchio consume a :class:`Hand` (``hand.urdf``, ``hand.package_map``) but are never imported here.
 
 The parts: :mod:`~handplan.robot.hands._hand` (the :class:`Hand` and its queries),
 :mod:`~handplan.robot.hands._spec` (reading and checking a spec), :mod:`~handplan.robot.hands._registry`

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from handplan.core.rotations import rotation_from_rpy
 from handplan.errors import HandError
 from handplan.robot.hands._hand import EFFORT_DEFAULT_KEY, Hand, is_glob
 from handplan.robot.hands._urdf import ERD_PACKAGE, JointInfo, erd_share_dir, read_urdf, resolve_uri
@@ -95,19 +96,6 @@ def _as_mapping(path: Path, key: str, value: Any) -> dict:
         if not isinstance(k, str):
             raise HandError(f"hand spec {path}: the keys of {key!r} must be names (str), got {k!r}")
     return value
-
-
-def _rpy_to_R(rpy: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrix of URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), shape (3, 3)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 def _tip_like(links: Sequence[str]) -> list[str]:
@@ -240,7 +228,7 @@ def build_hand(path: Path) -> Hand:
         if extra:
             raise HandError(f"hand spec {path}: unknown mount key(s) {extra}; accepted: xyz, rpy")
         X_WB[:3, 3] = _as_vec3(path, "mount.xyz", mount.get("xyz", [0.0, 0.0, 0.0]))
-        X_WB[:3, :3] = _rpy_to_R(_as_vec3(path, "mount.rpy", mount.get("rpy", [0.0, 0.0, 0.0])))
+        X_WB[:3, :3] = rotation_from_rpy(_as_vec3(path, "mount.rpy", mount.get("rpy", [0.0, 0.0, 0.0])))
     X_WB.flags.writeable = False
 
     pad_normals: dict[str, NDArray[np.float64]] = {}

@@ -1,0 +1,267 @@
+"""The restart strategy: kinematic candidates restart after restart, each measured and, if it penetrates, re-solved.
+
+The first attempt starts at the nominal posture (or ``q_seed``) with the object placed to fit the nominal
+fingertips; seeded restarts perturb the joints (the later half uniformly within the limits) and the object
+yaw. A separable hand with the object fixed is solved one finger at a time; with the object free, the
+joint problem first and the per-finger solve only as the fall-back.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from handplan.core.rotations import fit_rotation, quaternion_wxyz, rotation_z
+from handplan.robot.ik._resolve import _collision_solve
+from handplan.robot.ik._task import _check, _solve_program, _Task
+from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, Clearance
+from handplan.robot.ik.result import PAD_ANGLE_TOLERANCE_RAD
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.ik.model import DrakeHandModel
+
+Array = NDArray[np.float64]
+
+DEFAULT_RESTARTS = 8  # random restarts after the first (nominal) attempt
+RESTART_SPREAD = 0.3  # early restarts perturb each joint by up to this fraction of its range [-]
+WIDE_RESTART_FRACTION = 0.5  # the later half of the restarts sample the joints uniformly in their limits
+RESTART_PALM_ANGLE_RAD = 0.4  # restart perturbation of a floating palm's orientation [rad]
+RESTART_PALM_SHIFT_M = 0.02  # restart perturbation of a floating palm's position [m]
+SAME_CONFIGURATION_TOLERANCE = 1e-3  # restarts that land within this of each other found the same q [rad, m]
+
+
+def _fit_object_pose(
+    model: DrakeHandModel, fingers: tuple[str, ...], targets: Array, R0: Array, x0: Array
+) -> Array:
+    """Guess X_WO for a fixed-base hand: gravity down, yaw and position fitting the nominal tips."""
+    t_W = np.array([model.tip_positions_W(x0, f) for f in fingers])  # (n, 3)
+    c_W0 = targets @ R0.T  # (n, 3) tip targets rotated so gravity is down, yaw 0
+    if len(fingers) == 1:
+        psi, pos = 0.0, t_W[0] - c_W0[0]
+    else:
+        psi, pos = _yaw_fit(c_W0, t_W)
+    X = np.eye(4)
+    X[:3, :3] = rotation_z(psi) @ R0
+    X[:3, 3] = pos
+    return X
+
+
+def _place(model: DrakeHandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
+    """Return x0 with the object at X_WO and a floating palm placed so its nominal tips meet the targets."""
+    x = x0.copy()
+    x[model.object_q[:4]] = quaternion_wxyz(X_WO[:3, :3])
+    x[model.object_q[4:]] = X_WO[:3, 3]
+    if model.hand.floating:
+        tB = np.array([model.tip_positions_B(x0, f) for f in task.fingers])  # (n, 3)
+        tW = task.tips @ X_WO[:3, :3].T + X_WO[:3, 3]
+        if len(task.fingers) == 1:
+            X_WB0 = np.asarray(model.hand.X_WB, dtype=float)
+            R, pos = X_WB0[:3, :3], tW[0] - X_WB0[:3, :3] @ tB[0]
+        else:
+            R, pos = fit_rotation(tB, tW)
+        x[model.base_q[:4]] = quaternion_wxyz(R)
+        x[model.base_q[4:]] = pos
+    return x
+
+
+def _perturb(
+    model: DrakeHandModel, x: Array, rng: np.random.Generator, joints: Array, wide: bool = False
+) -> Array:
+    """Return x with ``joints`` at random in-limit values: near the nominal posture, or anywhere (wide)."""
+    y = x.copy()
+    lo, hi = model.q_lower[joints], model.q_upper[joints]
+    span = np.where(np.isfinite(hi - lo), hi - lo, 2 * math.pi)
+    spread = 1.0 if wide else RESTART_SPREAD
+    y[joints] = np.clip(model.q_nominal[joints] + spread * span * rng.uniform(-1, 1, joints.size), lo, hi)
+    for i, m, mult, off in model.mimic:
+        y[i] = mult * y[m] + off
+    return y
+
+
+@dataclass
+class _Search:
+    """What :func:`_solve_clean` found."""
+
+    ok: bool  # q reaches the contacts (verified by FK) and penetrates nothing beyond the tolerance
+    q: Array  # the clean configuration; else the least deep one that reaches; else the closest attempt
+    used: int  # restarts used
+    how: str  # the strategy, for reasons
+    reached: int  # configurations found that reach the contacts (clean or not)
+    clearance: Clearance | None = None  # of q, when measured with every pair (the report's)
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """One attempt of the kinematic search."""
+
+    verified: bool  # q reaches the contacts (FK-verified); False: the closest attempt when restarts ran out
+    q: Array  # (nq,)
+    start: Array  # (nq,) the start it was solved from
+    used: int  # restarts used so far
+    how: str  # the strategy
+
+
+def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool) -> _Search:
+    """Restart until a configuration reaches the contacts without penetration, within the restart budget.
+
+    Each configuration the kinematic search verifies is measured (one signed-distance query). One that
+    penetrates is re-solved with the pairs bounded (``collision``): warm-started at it the first time,
+    and, when a later restart's kinematic solve lands on the same configuration again (the posture cost
+    often draws restarts to one optimum), from that restart's perturbed start instead. When the re-solve
+    fails too, the search goes on to its next restart.
+    """
+    closest: Array | None = None
+    best: tuple[float, Array] | None = None  # (depth [m], q) of the least deep configuration reached
+    seen: list[Array] = []  # configurations reached that penetrated
+    used, how, reached = 0, "", 0
+    for cand in _candidates(model, task, x0):
+        used, how = cand.used, cand.how
+        if not cand.verified:
+            closest = cand.q if closest is None else closest
+            continue
+        reached += 1
+        q = cand.q
+        clearance = model.clearance(q, task.fingers)  # all pairs: most first solutions are the answer
+        depth = clearance.depth_m
+        if depth <= PENETRATION_TOLERANCE_M:
+            return _Search(True, q, used, how, reached, clearance)
+        if collision:
+            again = any(np.max(np.abs(q - s)) <= SAME_CONFIGURATION_TOLERANCE for s in seen)
+            seen.append(q)
+            q_col = _collision_solve(model, task, cand.start if again else q, q)
+            if _check(model, q_col, task).ok:
+                depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
+                if depth_col <= PENETRATION_TOLERANCE_M:
+                    return _Search(True, q_col, used, how, reached)
+                if depth_col < depth:
+                    q, depth = q_col, depth_col
+        if best is None or depth < best[0]:
+            best = (depth, q)
+    if best is not None:
+        return _Search(False, best[1], used, how, reached)
+    return _Search(False, x0 if closest is None else closest, used, how, 0)
+
+
+def _candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator[_Candidate]:
+    """Each configuration the kinematic search finds that reaches the contacts, restart after restart.
+
+    When a strategy's restarts run out it yields its closest attempt, with ``verified`` False. A
+    separable hand with the object fixed decomposes exactly into one small problem per finger. With the
+    object free the joint problem (which moves the object) converges far more often than fingers solved
+    against a guessed object pose, so there the per-finger solve is only the fall-back.
+    """
+    if model.separable and task.object_fixed:
+        for verified, q, start, used in _per_finger_candidates(model, task, x0):
+            yield _Candidate(verified, q, start, used, "one finger at a time")
+        return
+    for verified, q, start, used in _joint_candidates(model, task, x0):
+        yield _Candidate(verified, q, start, used, "joint problem")
+    if model.separable:
+        for verified, q, start, used in _per_finger_candidates(model, task, x0):
+            yield _Candidate(
+                verified, q, start, task.restarts + used, "joint problem, then one finger at a time"
+            )
+
+
+def _joint_candidates(
+    model: DrakeHandModel, task: _Task, x0: Array
+) -> Iterator[tuple[bool, Array, Array, int]]:
+    """All fingers (and the free palm / object) in one program, with seeded random restarts."""
+    prg = model.program(task.fingers, with_pads=False)
+    rng = task.rng
+    q = x0
+    for k in range(task.restarts + 1):
+        x = x0
+        if k > 0:
+            x = _perturb(model, x0, rng, model.hand_q, wide=k > WIDE_RESTART_FRACTION * task.restarts)
+            if not task.object_fixed:  # a new yaw for the object guess
+                X = task.X_WO0.copy()
+                X[:3, :3] = rotation_z(rng.uniform(-math.pi, math.pi)) @ task.R0
+                x = _place(model, x, X, task)
+            elif model.hand.floating:  # the palm placed for the perturbed fingers, then jittered
+                x = _place(model, x, task.X_WO0, task)
+                w, *v = x[model.base_q[:4]]
+                R = (
+                    _random_rotation_small(rng, RESTART_PALM_ANGLE_RAD)
+                    @ Rotation.from_quat([*v, w]).as_matrix()  # scipy's order is (x, y, z, w)
+                )
+                x[model.base_q[:4]] = quaternion_wxyz(R)
+                x[model.base_q[4:]] += rng.uniform(-RESTART_PALM_SHIFT_M, RESTART_PALM_SHIFT_M, 3)
+        _, q = _solve_program(model, prg, task, task.lower, task.upper, x)
+        check = _check(model, q, task)
+        if not check.ok and model.pad_axes and check.pad_angle > PAD_ANGLE_TOLERANCE_RAD:
+            # flat pads: positions alone nearly fix their direction; finish with the pad constraints
+            _, q = _solve_program(model, model.program(task.fingers), task, task.lower, task.upper, q)
+            check = _check(model, q, task)
+        if check.ok:  # verified by FK, whatever the solver's exit status
+            yield True, q, x, k
+    yield False, q, x, task.restarts
+
+
+def _per_finger_candidates(
+    model: DrakeHandModel, task: _Task, x0: Array
+) -> Iterator[tuple[bool, Array, Array, int]]:
+    """Each finger alone with the object fixed, in rounds.
+
+    A further round (object free: another object yaw; object fixed: perturbed starts of every finger) is
+    only asked for after a configuration that penetrated, or, object free, one a finger could not reach.
+    """
+    rng = task.rng
+    used = 0
+    x = x0
+    for k in range(task.restarts + 1):
+        X_WO = task.X_WO0.copy()
+        if k > 0 and not task.object_fixed:  # another yaw, the targets' centroid kept in place
+            X_WO[:3, :3] = rotation_z(rng.uniform(-math.pi, math.pi)) @ task.R0
+            c = task.tips.mean(axis=0)
+            X_WO[:3, 3] = task.X_WO0[:3, :3] @ c + task.X_WO0[:3, 3] - X_WO[:3, :3] @ c
+        x = _place(model, x0, X_WO, task)
+        start = x.copy()  # each finger's start of the solve that reached its contact
+        all_ok = True
+        for f in task.fingers:
+            idx = model.finger_q[f]
+            lo_f, hi_f = x.copy(), x.copy()  # everything pinned at the current x but this finger
+            lo_f[idx], hi_f[idx] = task.lower[idx], task.upper[idx]
+            prg = model.program((f,))
+            for j in range(task.restarts + 1):
+                wide = j > WIDE_RESTART_FRACTION * task.restarts
+                first = j == 0 and not (k > 0 and task.object_fixed)
+                xf = x if first else _perturb(model, x, rng, idx, wide=wide)
+                _, qf = _solve_program(model, prg, task, lo_f, hi_f, xf)
+                used = max(used, j, k)
+                if _check(model, qf, task, (f,)).ok:
+                    x = qf
+                    start[idx] = xf[idx]
+                    break
+            else:
+                all_ok = False
+                break
+        if all_ok:
+            yield True, x, start, used
+        elif k == 0 and task.object_fixed:
+            break  # with the object fixed, each finger already had its restarts: one is out of reach
+    yield False, x, x0, used
+
+
+def _yaw_fit(c_W0: Array, t_W: Array) -> tuple[float, Array]:
+    """Yaw ψ and translation p minimizing Σ |R_z(ψ) c_i + p − t_i|² for (n, 3) point sets."""
+    c_bar, t_bar = c_W0.mean(axis=0), t_W.mean(axis=0)
+    cc, tt = c_W0 - c_bar, t_W - t_bar  # (n, 3)
+    s = float(np.sum(cc[:, 0] * tt[:, 1] - cc[:, 1] * tt[:, 0]))
+    c = float(np.sum(cc[:, 0] * tt[:, 0] + cc[:, 1] * tt[:, 1]))
+    psi = math.atan2(s, c) if abs(s) + abs(c) > 0 else 0.0
+    return psi, t_bar - rotation_z(psi) @ c_bar
+
+
+def _random_rotation_small(rng: np.random.Generator, angle: float) -> Array:
+    """A rotation by a uniform angle in [−angle, angle] [rad] about a random axis."""
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    th = rng.uniform(-angle, angle)
+    return Rotation.from_rotvec(th * axis).as_matrix()

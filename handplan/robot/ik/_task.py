@@ -1,0 +1,160 @@
+"""One solve's data (:class:`_Task`), its verification by forward kinematics, and one program solve."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from handplan._pydrake import pydrake as _drake
+from handplan.errors import GraspError
+from handplan.robot.ik._program import (
+    _DISABLED_GRAVITY_FORMS,
+    PAD_AXIS_LENGTH_M,
+    TIP_CONSTRAINT_HALF_WIDTH_M,
+    _Program,
+)
+from handplan.robot.ik.result import ATTITUDE_TOLERANCE_RAD, PAD_ANGLE_TOLERANCE_RAD, TIP_TOLERANCE_M
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.ik.model import DrakeHandModel
+
+Array = NDArray[np.float64]
+
+JOINT_LIMIT_TOLERANCE = 1e-6  # a verified joint is within its limits by this [rad] or [m]
+
+
+def _check_inputs(
+    model: DrakeHandModel, p_OC: ArrayLike, n_O: ArrayLike, g_O: ArrayLike, fingers: Sequence[str] | None
+) -> tuple[Array, Array, Array, tuple[str, ...]]:
+    hand = model.hand
+    p = np.asarray(p_OC, dtype=float)
+    n = np.asarray(n_O, dtype=float)
+    g = np.asarray(g_O, dtype=float).reshape(-1)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise GraspError(f"p_OC must have shape (n, 3), got {p.shape}")
+    if n.shape != p.shape:
+        raise GraspError(f"n_O must have the shape of p_OC {p.shape}, got {n.shape}")
+    if g.shape != (3,) or not np.all(np.isfinite(g)) or np.linalg.norm(g) < 1e-12:
+        raise GraspError(f"g_O must be a finite nonzero 3-vector, got {np.asarray(g_O)!r}")
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(n))):
+        raise GraspError("p_OC and n_O must be finite")
+    norms = np.linalg.norm(n, axis=1)
+    if np.any(norms < 1e-12):
+        raise GraspError(f"contact normals must be nonzero, got norms {norms}")
+    fingers_t = tuple(hand.fingers[: p.shape[0]]) if fingers is None else tuple(fingers)
+    for f in fingers_t:
+        if f not in hand.fingers:
+            raise GraspError(f"unknown finger {f!r}; fingers of {hand.name} are: {', '.join(hand.fingers)}")
+    if len(set(fingers_t)) != len(fingers_t):
+        raise GraspError(f"fingers must be distinct, got {fingers_t}")
+    if len(fingers_t) != p.shape[0]:
+        raise GraspError(
+            f"{p.shape[0]} contacts but {len(fingers_t)} fingers {fingers_t} "
+            f"(hand {hand.name} has {len(hand.fingers)}: {', '.join(hand.fingers)})"
+        )
+    return p, n / norms[:, None], g / np.linalg.norm(g), fingers_t
+
+
+@dataclass
+class _Task:
+    """One solve_ik call's data, shared by the solve stages."""
+
+    fingers: tuple[str, ...]
+    tips: Array  # (n, 3) tip-centre targets in O [m]
+    normals: Array  # (n, 3) outward unit normals in O
+    g: Array  # (3,) unit gravity direction in O
+    Qg: tuple[Array, Array, Array]  # gravity quadratic forms
+    R0: Array  # (3, 3) R_WO with g down and yaw 0
+    lower: Array  # (nq,) bounds on q (object pose pinned when fixed)
+    upper: Array
+    X_WO0: Array  # (4, 4) object pose of the first guess
+    object_fixed: bool
+    rng: np.random.Generator
+    restarts: int
+
+    def tip(self, f: str) -> Array:
+        return self.tips[self.fingers.index(f)]
+
+    def pad(self, f: str) -> Array:
+        """Target in O of the point PAD_AXIS_LENGTH_M along finger f's pad normal (the pad faces −n)."""
+        i = self.fingers.index(f)
+        return self.tips[i] - PAD_AXIS_LENGTH_M * self.normals[i]
+
+
+@dataclass
+class _Check:
+    tip_errors: Array  # (n,) [m]
+    attitude: float  # [rad]
+    pad_angle: float  # [rad], largest over the flat-pad fingers (0 for none)
+    joint_violation: float  # [rad] or [m], largest excursion past a joint limit or mimic coupling
+
+    @property
+    def ok(self) -> bool:
+        return (
+            float(self.tip_errors.max(initial=0.0)) <= TIP_TOLERANCE_M
+            and self.attitude <= ATTITUDE_TOLERANCE_RAD
+            and self.pad_angle <= PAD_ANGLE_TOLERANCE_RAD
+            and self.joint_violation <= JOINT_LIMIT_TOLERANCE
+        )
+
+
+def _check(model: DrakeHandModel, q: Array, task: _Task, fingers: tuple[str, ...] | None = None) -> _Check:
+    """Verify q by forward kinematics: tip errors, attitude and pad directions (of ``fingers``)."""
+    fingers = task.fingers if fingers is None else fingers
+    idx = [task.fingers.index(f) for f in fingers]
+    model.set_q(q)
+    errs, pad = [], 0.0
+    for f, i in zip(fingers, idx, strict=True):
+        X_OT = model.plant.CalcRelativeTransform(model.plant_context, model.object_frame, model.tip_frames[f])
+        errs.append(float(np.linalg.norm(X_OT.translation() - task.tips[i])))
+        if f in model.pad_axes:
+            a = X_OT.rotation().matrix() @ model.pad_axes[f]
+            pad = max(pad, float(math.acos(np.clip(-a @ task.normals[i], -1.0, 1.0))))
+    R_WO = model.object_frame.CalcPoseInWorld(model.plant_context).rotation().matrix()
+    qh, lo, hi = q[model.hand_q], model.q_lower[model.hand_q], model.q_upper[model.hand_q]
+    viol = float(np.max(np.maximum(lo - qh, qh - hi), initial=0.0))
+    for i, m, mult, off in model.mimic:
+        viol = max(viol, abs(q[i] - mult * q[m] - off))
+    return _Check(np.array(errs), _angle_to_down(R_WO @ task.g), pad, viol)
+
+
+def _solve_program(
+    model: DrakeHandModel,
+    prg: _Program,
+    task: _Task,
+    lower: Array,
+    upper: Array,
+    x0: Array,
+    options: Any = None,
+) -> tuple[bool, Array]:
+    """Update the cached program's bounds for ``task``, solve from x0; (solver success, q)."""
+    MathematicalProgramResult = _drake("solvers").MathematicalProgramResult
+
+    h = TIP_CONSTRAINT_HALF_WIDTH_M
+    for f, c in prg.tip_constraints.items():
+        c.set_bounds(task.tip(f) - h, task.tip(f) + h)
+    for f, c in prg.pad_constraints.items():
+        c.set_bounds(task.pad(f) - h, task.pad(f) + h)
+    object_fixed = bool(np.all(lower[model.object_q] == upper[model.object_q]))
+    for k in range(3):
+        # A fixed object pose carries the attitude (checked by the caller): the gravity rows are then made
+        # trivially true (0 = 0, and −|ζ|² = −1 ≤ GRAVITY_Z_MAX), as their bounds cannot be changed.
+        prg.gravity[k].UpdateCoefficients(
+            _DISABLED_GRAVITY_FORMS[k] if object_fixed else task.Qg[k], np.zeros(4)
+        )
+    prg.box.set_bounds(lower, upper)
+    result = MathematicalProgramResult()
+    model._solver.Solve(prg.prog, x0, model._options if options is None else options, result)
+    q = np.asarray(result.GetSolution(prg.prog.decision_variables()), dtype=float)
+    return bool(result.is_success()), q
+
+
+def _angle_to_down(v_W: Array) -> float:
+    """Angle [rad] between v_W and −ẑ_W."""
+    v = v_W / np.linalg.norm(v_W)
+    return float(math.atan2(math.hypot(v[0], v[1]), -v[2]))

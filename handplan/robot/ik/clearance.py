@@ -1,0 +1,133 @@
+"""Clearance: the signed distances of a configuration, hand against object and hand against itself.
+
+One signed-distance query of the model's SceneGraph (:func:`pair_distances`) per configuration; a
+:class:`Clearance` keeps the smallest distance of each kind of pair and the pair that attains it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.ik.model import DrakeHandModel
+
+__all__ = ["OBJECT_NAME", "PENETRATION_TOLERANCE_M", "Clearance", "measure_clearance", "pair_distances"]
+
+Array = NDArray[np.float64]
+
+PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deeper than this in another [m]
+REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
+OBJECT_NAME = "object"  # how a reason or a report names the object in a pair
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """Smallest signed distances of a configuration [m]: negative is penetration depth.
+
+    Each minimum comes with the pair that attains it: link names, or a link and ``"object"``. A minimum
+    is NaN (pair empty) when there is nothing to measure: no object geometry, or no checked hand pairs.
+
+    Attributes:
+        hand_object_m: over the hand geometry that does not touch the object (every link but the contact
+            tips' geometry) against the object.
+        hand_object_pair: (link, "object").
+        tip_object_m: over the contact tips' geometry (each contacting finger's tip link, or the links
+            welded to it when it has none) against the object: about 0 where a tip touches.
+        tip_object_pair: (link, "object").
+        hand_hand_m: over the checked pairs of hand geometries (see :class:`DrakeHandModel`).
+        hand_hand_pair: (link, link).
+    """
+
+    hand_object_m: float = math.nan
+    hand_object_pair: tuple[str, ...] = ()
+    tip_object_m: float = math.nan
+    tip_object_pair: tuple[str, ...] = ()
+    hand_hand_m: float = math.nan
+    hand_hand_pair: tuple[str, ...] = ()
+
+    @property
+    def depth_m(self) -> float:
+        """Deepest penetration over all measured pairs [m] (≤ 0 when nothing penetrates)."""
+        d = [x for x in (self.hand_object_m, self.tip_object_m, self.hand_hand_m) if not math.isnan(x)]
+        return -min(d, default=math.inf)
+
+    @property
+    def clean(self) -> bool:
+        """No pair deeper than :data:`PENETRATION_TOLERANCE_M`."""
+        return self.depth_m <= PENETRATION_TOLERANCE_M
+
+    def describe(self) -> str:
+        """The pairs deeper than the tolerance, deepest first, e.g. "link 'link_2.0' 12.4 mm inside the object"."""
+        items = []
+        for d, pair in (
+            (self.hand_object_m, self.hand_object_pair),
+            (self.tip_object_m, self.tip_object_pair),
+            (self.hand_hand_m, self.hand_hand_pair),
+        ):
+            if not math.isnan(d) and -d > PENETRATION_TOLERANCE_M:
+                a, b = pair
+                what = (
+                    f"link {a!r} {-d * 1e3:.1f} mm inside the object"
+                    if b == OBJECT_NAME
+                    else f"links {a!r} and {b!r} {-d * 1e3:.1f} mm inside each other"
+                )
+                items.append((d, what))
+        return "; ".join(w for _, w in sorted(items))
+
+
+def pair_distances(model: DrakeHandModel, q: Array, max_distance: float) -> list[tuple[Any, Any, float]]:
+    """(geometry A, geometry B, signed distance [m]) of the unfiltered pairs closer than max_distance."""
+    model.set_q(q)
+    query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
+    return [
+        (p.id_A, p.id_B, float(p.distance))
+        for p in query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
+    ]
+
+
+def measure_clearance(
+    model: DrakeHandModel, q: Array, fingers: Sequence[str], max_distance: float = math.inf
+) -> Clearance:
+    """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs).
+
+    ``fingers`` are the contacting fingers, whose :attr:`~DrakeHandModel.tip_geometry` counts as the tips'.
+    Pairs farther apart than ``max_distance`` [m] are not computed (a minimum over none is NaN): a check
+    for penetration needs only ``max_distance = 0``. With the default (all pairs) the near pairs are
+    computed first and the far ones only when a kind of pair has none near.
+    """
+    tips = {g for f in fingers for g in model.tip_geometry[f]}
+    best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M))
+    expected = {"self"} if model.checked_hand_pairs else set()
+    if model.object_geometry_ids:
+        expected |= {"tip"} if tips else set()
+        expected |= (
+            {"hand"} if len(model.geometry_link) - len(model.object_geometry_ids) > len(tips) else set()
+        )
+    if max_distance > REPORT_NEAR_DISTANCE_M and not expected <= best.keys():
+        best = _closest_pairs(model, q, tips, max_distance)
+    nothing = (math.nan, ())
+    (ho, hop), (to, top), (hh, hhp) = (best.get(k, nothing) for k in ("hand", "tip", "self"))
+    return Clearance(ho, hop, to, top, hh, hhp)
+
+
+def _closest_pairs(
+    model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float
+) -> dict[str, tuple[float, tuple[str, ...]]]:
+    """Kind ("hand", "tip" or "self") -> (smallest signed distance [m], its pair) over the near pairs."""
+    obj = set(model.object_geometry_ids)
+    best: dict[str, tuple[float, tuple[str, ...]]] = {}
+    for a, b, d in pair_distances(model, q, max_distance):
+        if a in obj or b in obj:
+            h = b if a in obj else a
+            kind, pair = ("tip" if h in tips else "hand"), (model.geometry_link[h], OBJECT_NAME)
+        else:
+            kind, pair = "self", (model.geometry_link[a], model.geometry_link[b])
+        if kind not in best or d < best[kind][0]:
+            best[kind] = (d, pair)
+    return best
