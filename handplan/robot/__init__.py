@@ -2,7 +2,8 @@
 
 - :mod:`~handplan.robot.hands` — hand specs and the registry (``robots/``);
 - :mod:`~handplan.robot.objects` — object shapes: primitives and triangle meshes;
-- :mod:`~handplan.robot.ik` — Drake inverse kinematics: fingertips on the contacts, no penetration;
+- :mod:`~handplan.robot.ik` — Drake inverse kinematics: fingertips on the contacts, no penetration (a package:
+  geometry, model, cache, clearance, solve, result);
 - :mod:`~handplan.robot.torques` — Pinocchio joint torques τ = g(q) + Σ Jᵢᵀ fᵢ against the limits.
 
 Imports the core; never the layers above (physics, review, run).

@@ -17,11 +17,19 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.ik.model import DrakeHandModel
 
-__all__ = ["OBJECT_NAME", "PENETRATION_TOLERANCE_M", "Clearance", "measure_clearance", "pair_distances"]
+__all__ = [
+    "OBJECT_NAME",
+    "PENETRATION_TOLERANCE_M",
+    "Clearance",
+    "measure_clearance",
+    "min_hand_object_distance",
+    "pair_distances",
+]
 
 Array = NDArray[np.float64]
 
 PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deeper than this in another [m]
+HAND_OBJECT_NEAR_M = 0.01  # min_hand_object_distance looks this far; farther pairs count as clear (inf) [m]
 REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
 OBJECT_NAME = "object"  # how a reason or a report names the object in a pair
 
@@ -89,6 +97,17 @@ def pair_distances(model: DrakeHandModel, q: Array, max_distance: float) -> list
         (p.id_A, p.id_B, float(p.distance))
         for p in query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
     ]
+
+
+def min_hand_object_distance(model: DrakeHandModel, q: Array) -> float:
+    """Smallest signed distance [m] over the unfiltered hand–object pairs at q.
+
+    Inf when no pair is nearer than :data:`HAND_OBJECT_NEAR_M` (the search's clearance filter, which
+    filters the touching tips out first).
+    """
+    obj = set(model.object_geometry_ids)
+    d = [x for a, b, x in pair_distances(model, q, HAND_OBJECT_NEAR_M) if (a in obj) != (b in obj)]
+    return float(min(d)) if d else math.inf
 
 
 def measure_clearance(

@@ -22,7 +22,13 @@ from handplan.core.rotations import quaternion_wxyz
 from handplan.errors import HandError
 from handplan.robot._mesh_copies import converted_copy
 from handplan.robot.ik._program import _make_solver, _Program, build_program
-from handplan.robot.ik.clearance import OBJECT_NAME, Clearance, measure_clearance, pair_distances
+from handplan.robot.ik.clearance import (
+    OBJECT_NAME,
+    Clearance,
+    measure_clearance,
+    min_hand_object_distance,
+    pair_distances,
+)
 from handplan.robot.ik.geometry import CollisionGeometry
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -327,6 +333,10 @@ class DrakeHandModel:
     def _pair_distances(self, q: Array, max_distance: float) -> list[tuple[Any, Any, float]]:
         """(geometry A, geometry B, signed distance [m]) of the unfiltered pairs closer than max_distance."""
         return pair_distances(self, q, max_distance)
+
+    def min_hand_object_distance(self, q: Array) -> float:
+        """Smallest hand–object signed distance [m] at q (inf beyond a centimetre); see :mod:`.clearance`."""
+        return min_hand_object_distance(self, q)
 
     def clearance(self, q: Array, fingers: Sequence[str], max_distance: float = math.inf) -> Clearance:
         """Smallest signed distances at q [m]; see :func:`~handplan.robot.ik.clearance.measure_clearance`."""
