@@ -410,3 +410,29 @@ def test_model_cache_is_bounded_and_reuses_models():
     for k in range(ik.MODEL_CACHE_SIZE + 2):
         ik.get_hand_model(hand, ik.CollisionGeometry.sphere(0.02 + 0.001 * k))
     assert ik.model_cache_info()["models"] <= ik.MODEL_CACHE_SIZE
+
+
+def test_a_mesh_and_its_convex_hull_are_one_collision_geometry(tmp_path):
+    """The planner, the search and a direct caller get the same geometry (and so the same cached model)."""
+    from handplan.robot.objects import Mesh
+
+    cup = Mesh(Path(__file__).resolve().parent.parent / "examples" / "assets" / "cup.obj")
+    hull = cup.as_trimesh().convex_hull
+    hull.export(tmp_path / "hull.obj")
+    g_cup, g_hull = ik.as_collision_geometry(cup), ik.as_collision_geometry(Mesh(tmp_path / "hull.obj"))
+    assert len(cup.as_trimesh().vertices) > len(g_cup.vertices)  # the cup's inner wall is not on its hull
+    assert np.allclose(sorted(g_cup.vertices), sorted(g_hull.vertices), atol=1e-9)
+    hand = load_hand("panda")
+    assert ik.get_hand_model(hand, cup) is ik.get_hand_model(hand, ik.as_collision_geometry(cup))
+
+
+def test_a_cleared_model_cache_builds_anew_and_an_equal_hand_reuses():
+    hand = load_hand("trifinger")
+    geometry = ik.CollisionGeometry.box(0.05, 0.05, 0.05)
+    first = ik.get_hand_model(hand, geometry)
+    # equal by value: the same hand loaded again, the same box written again
+    assert ik.get_hand_model(load_hand("trifinger"), ik.CollisionGeometry.box(0.05, 0.05, 0.05)) is first
+    ik.clear_model_cache()
+    assert ik.model_cache_info()["models"] == 0
+    again = ik.get_hand_model(hand, geometry)
+    assert again is not first and again.nq == first.nq
