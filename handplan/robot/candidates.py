@@ -22,8 +22,8 @@ hand the planner is free to move B, for a fixed one B is the mount (``hand.X_WB`
 
 from __future__ import annotations
 
+import functools
 import math
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -591,21 +591,17 @@ def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) 
     return Scores(g, in_cones & np.isfinite(g).all(axis=1), eps)
 
 
-_SURFACES: OrderedDict[tuple[Shape, int], SurfaceQuery] = OrderedDict()
 SURFACE_CACHE_SIZE = 8  # prepared shapes kept (a mesh's index costs ~0.1 s to build)
+
+
+@functools.lru_cache(maxsize=SURFACE_CACHE_SIZE)
+def _cached_surface(shape: Shape, seed: int) -> SurfaceQuery:
+    return SurfaceQuery(shape, seed=seed)
 
 
 def surface_query(shape: Shape, seed: int = 0) -> SurfaceQuery:
     """The :class:`SurfaceQuery` of ``shape`` (cached by value: equal shapes share one)."""
-    key = (shape, int(seed))
-    q = _SURFACES.get(key)
-    if q is None:
-        q = _SURFACES[key] = SurfaceQuery(shape, seed=seed)
-        while len(_SURFACES) > SURFACE_CACHE_SIZE:
-            _SURFACES.popitem(last=False)
-    else:
-        _SURFACES.move_to_end(key)
-    return q
+    return _cached_surface(shape, int(seed))
 
 
 def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array | None = None) -> Array:
