@@ -7,6 +7,7 @@ Quaternions are (w, x, y, z), scalar first (Drake's order), with w ≥ 0.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -25,8 +26,13 @@ def skew(v: ArrayLike) -> Array:
 
 
 def rotation_z(psi: float) -> Array:
-    """(3, 3) rotation by ``psi`` [rad] about z."""
-    return Rotation.from_euler("z", float(psi)).as_matrix()
+    """(3, 3) rotation by ``psi`` [rad] about z.
+
+    Written out: scipy's ``from_euler("z", psi)`` differs in the last bit, and the IK's restarts (whose
+    object yaw this sets) carry such a bit into another local optimum.
+    """
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def rotation_from_rpy(rpy: ArrayLike) -> Array:
