@@ -2,7 +2,8 @@
 
 - :mod:`~handplan.robot.hands` — hand specs and the registry (``robots/``);
 - :mod:`~handplan.robot.objects` — object shapes: primitives and triangle meshes;
-- :mod:`~handplan.robot.ik` — Drake inverse kinematics: fingertips on the contacts, no penetration;
+- :mod:`~handplan.robot.ik` — Drake inverse kinematics: fingertips on the contacts, no penetration (a package:
+  geometry, model, cache, clearance, solve, result);
 - :mod:`~handplan.robot.torques` — Pinocchio joint torques τ = g(q) + Σ Jᵢᵀ fᵢ against the limits.
 
 Imports the core; never the layers above (physics, review, run).
@@ -15,7 +16,7 @@ from handplan._lazy import lazy_getattr
 _NAMES = {
     **dict.fromkeys(("Hand", "load_hand", "hand_names"), "handplan.robot.hands"),
     **dict.fromkeys(("Shape", "object_from_dict"), "handplan.robot.objects"),
-    **dict.fromkeys(("HandModel", "IKResult", "get_hand_model", "solve_ik"), "handplan.robot.ik"),
+    **dict.fromkeys(("DrakeHandModel", "IKResult", "get_hand_model", "solve_ik"), "handplan.robot.ik"),
     **dict.fromkeys(("TorqueResult", "hold_torques"), "handplan.robot.torques"),
 }
 __all__ = sorted(_NAMES)

@@ -22,8 +22,8 @@ hand the planner is free to move B, for a fixed one B is the mount (``hand.X_WB`
 
 from __future__ import annotations
 
+import functools
 import math
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -47,6 +47,8 @@ __all__ = [
     "surface_query",
     "score_candidates",
 ]
+
+CLEARANCE_QUERY_M = 0.01  # sample_clearance measures pairs this near; farther ones count as clear [m]
 
 Array = NDArray[np.float64]
 
@@ -591,21 +593,17 @@ def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) 
     return Scores(g, in_cones & np.isfinite(g).all(axis=1), eps)
 
 
-_SURFACES: OrderedDict[tuple[Shape, int], SurfaceQuery] = OrderedDict()
 SURFACE_CACHE_SIZE = 8  # prepared shapes kept (a mesh's index costs ~0.1 s to build)
+
+
+@functools.lru_cache(maxsize=SURFACE_CACHE_SIZE)
+def _cached_surface(shape: Shape, seed: int) -> SurfaceQuery:
+    return SurfaceQuery(shape, seed=seed)
 
 
 def surface_query(shape: Shape, seed: int = 0) -> SurfaceQuery:
     """The :class:`SurfaceQuery` of ``shape`` (cached by value: equal shapes share one)."""
-    key = (shape, int(seed))
-    q = _SURFACES.get(key)
-    if q is None:
-        q = _SURFACES[key] = SurfaceQuery(shape, seed=seed)
-        while len(_SURFACES) > SURFACE_CACHE_SIZE:
-            _SURFACES.popitem(last=False)
-    else:
-        _SURFACES.move_to_end(key)
-    return q
+    return _cached_surface(shape, int(seed))
 
 
 def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array | None = None) -> Array:
@@ -616,7 +614,7 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
     :func:`handplan.robot.ik.get_hand_model` builds for the planner.
 
     Args:
-        model: a :class:`handplan.robot.ik.HandModel` with the object's collision geometry.
+        model: a :class:`handplan.robot.ik.DrakeHandModel` with the object's collision geometry.
         ws: the workspace the candidates were sampled from.
         cands: the candidates.
         X_WB: (4, 4) the base pose in W (default: the identity for a floating hand, the mount otherwise).
@@ -631,7 +629,7 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
     with model._lock:  # the model's own measure: tips apart, other links against the object and each other
         for m in range(len(cands)):
             q = model.q_full(cands.q_dict(ws, m), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
-            c = model.clearance(q, cands.fingers)
+            c = model.clearance(q, cands.fingers, max_distance=CLEARANCE_QUERY_M)
             d = [x for x in (c.hand_object_m, c.hand_hand_m) if not math.isnan(x)]
             out[m] = min(d, default=math.inf)
     return out
