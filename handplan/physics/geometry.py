@@ -2,7 +2,8 @@
 
 Helpers of :mod:`handplan.physics.plant`, apart so that the plant reads as the plant:
 
-- the hand URDF with visuals dropped and collision kept only where it is needed (:func:`strip_urdf`);
+- the hand URDF with visuals dropped and collision kept only where it is needed
+  (:func:`handplan.robot.ik.model.drake_urdf_text`, the one IK reads);
 - the palm P, the deepest link on every finger's chain, against which drift is measured (:func:`palm_link`);
 - a flat pad's face as a grid of small spheres (:func:`pad_points`): in point contact a face-on-face box
   pair touches at one corner that jumps between steps, so the pad is sampled instead;
@@ -19,7 +20,6 @@ from numpy.typing import NDArray
 
 from handplan._pydrake import pydrake as _drake
 from handplan.errors import SimulationError
-from handplan.robot._mesh_copies import converted_copy
 
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand
@@ -35,7 +35,6 @@ __all__ = [
     "palm_link",
     "quaternion_wxyz",
     "smallest_size",
-    "strip_urdf",
     "welded_links",
 ]
 
@@ -45,27 +44,6 @@ PAD_SPHERE_RADIUS_M = 1e-3  # spheres that stand for a flat pad's face in point 
 PAD_GRID = 3  # PAD_GRID × PAD_GRID spheres over the pad face [-]
 PAD_FACE_TOL_M = 1e-4  # the pad frame's origin lies on a face of one of its boxes within this [m]
 PAD_NORMAL_TOL = 1e-3  # the pad normal is along that face's normal within this (1 − cos) [-]
-
-
-def strip_urdf(hand: Hand, keep_collision: set[str] | None) -> str:
-    """The hand URDF for Drake, as text.
-
-    Visuals are dropped, collision is kept on the links in ``keep_collision`` only (None: every link), STL
-    collision meshes become OBJ copies, and mesh paths are absolute.
-    """
-    root = ET.parse(hand.urdf).getroot()
-    for link in root.iter("link"):
-        for vis in list(link.findall("visual")):
-            link.remove(vis)
-        if keep_collision is not None and link.get("name") not in keep_collision:
-            for col in list(link.findall("collision")):
-                link.remove(col)
-    for mesh in root.iter("mesh"):
-        path = hand.resolve_uri(mesh.get("filename", ""))
-        if path.suffix.lower() == ".stl":
-            path = converted_copy(path, ".obj")
-        mesh.set("filename", path.resolve().as_uri())
-    return ET.tostring(root, encoding="unicode")
 
 
 def welded_links(hand: Hand, link: str) -> set[str]:

@@ -58,9 +58,9 @@ from handplan.physics.geometry import (
     palm_link,
     quaternion_wxyz,
     smallest_size,
-    strip_urdf,
     welded_links,
 )
+from handplan.robot.ik.model import drake_urdf_text
 
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand
@@ -239,7 +239,7 @@ class SimPlant:
         level = drake_log.level
         drake_log.setLevel(logging.ERROR)  # the URDFs' missing-inertia and friction notes are not ours
         try:
-            instances = parser.AddModelsFromString(strip_urdf(hand, keep), "urdf")
+            instances = parser.AddModelsFromString(drake_urdf_text(hand, keep), "urdf")
         except RuntimeError as exc:  # pragma: no cover - a registered hand parses
             raise SimulationError(
                 f"Drake cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}"

@@ -33,7 +33,7 @@ from handplan.robot.ik.geometry import CollisionGeometry
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.hands import Hand
 
-__all__ = ["DrakeHandModel"]
+__all__ = ["DrakeHandModel", "drake_urdf_text"]
 
 Array = NDArray[np.float64]
 
@@ -94,7 +94,7 @@ class DrakeHandModel:
         level = drake_log.level
         drake_log.setLevel(logging.ERROR)  # URDF inertia/friction warnings are irrelevant to kinematics
         try:
-            instances = parser.AddModelsFromString(_drake_urdf_text(hand), "urdf")
+            instances = parser.AddModelsFromString(drake_urdf_text(hand), "urdf")
         except RuntimeError as exc:  # pragma: no cover - a registered hand parses
             raise HandError(
                 f"Drake cannot parse the URDF of hand {hand.name!r} ({hand.urdf}): {exc}"
@@ -379,11 +379,12 @@ class DrakeHandModel:
         return prog
 
 
-def _drake_urdf_text(hand: Hand) -> str:
-    """Rewrite the hand URDF for Drake: visuals dropped (IK needs none), STL collision meshes as OBJ.
+def drake_urdf_text(hand: Hand, keep_collision: set[str] | None = None) -> str:
+    """The hand URDF rewritten for Drake, as text (IK and the simulation read the same).
 
-    Drake's proximity engine reads only .obj/.vtk/.gltf meshes; an STL collision mesh is converted once
-    (with trimesh) into a per-user temporary folder. Mesh references become absolute paths.
+    Visuals are dropped (neither needs them); collision is kept on the links in ``keep_collision`` only
+    (None: every link). Drake's proximity engine reads only .obj/.vtk/.gltf meshes, so an STL collision mesh
+    is converted once (with trimesh) into a per-user folder; mesh references become absolute paths.
     """
     import xml.etree.ElementTree as ET
 
@@ -391,6 +392,9 @@ def _drake_urdf_text(hand: Hand) -> str:
     for link in root.iter("link"):
         for vis in list(link.findall("visual")):
             link.remove(vis)
+        if keep_collision is not None and link.get("name") not in keep_collision:
+            for col in list(link.findall("collision")):
+                link.remove(col)
     for mesh in root.iter("mesh"):
         path = hand.resolve_uri(mesh.get("filename", ""))
         if path.suffix.lower() == ".stl":
