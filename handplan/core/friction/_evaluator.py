@@ -34,9 +34,9 @@ class Evaluator:
         self.evaluations = 0
         self.K = None if solver == "clarabel" else kernels()  # the compiled kernels (None: Clarabel only)
         self._lam_t = np.empty(prob.wdim)
-        # the kernels' arguments before and after the direction(s): the prepared grasp, then μ and caps
+        # the kernels' arguments before and after the direction(s): the prepared grasp, then μ, caps, shifts
         self._grasp_args = (prob.A3, prob.AAt_inv, prob.y_arr, prob.grasp.rank_deficient)
-        self._cone_args = (prob.mu, prob.caps_arr, prob.caps is not None)
+        self._cone_args = (prob.mu, prob.caps_arr, prob.caps is not None, prob.lo_arr)
 
     def cost(self, g: Array) -> tuple[float, Array | None]:
         """(V(g) [N²], λ or None); keeps λ as the next warm start when g is feasible."""

@@ -11,7 +11,8 @@ stale code after an edit.
 
 Conventions (see handplan.core.friction.cones): contact coordinates x_i = R_iᵀ f_i / (m g) with R_i's columns
 the push direction −n_i and the tangents; the scaled equilibrium A x = b with A's blocks A3[i] (m, d), m = 3
-(2D) or 6 (3D); the cone {(s, t): ‖t‖ ≤ μ s}, optionally s ≤ cap_i. All tolerances arrive in ``prm``
+(2D) or 6 (3D); the cone {(s, t): ‖t‖ ≤ μ s}, optionally shifted by a least normal force lo_i
+({(s, t): ‖t‖ ≤ μ (s − lo_i)}) and capped at s ≤ cap_i. All tolerances arrive in ``prm``
 (indices P_*, filled by handplan.core.friction.solve.newton_params) so that changing a constant in Python
 never leaves a stale compiled kernel.
 
@@ -201,12 +202,16 @@ def _chol_inverse(L, out, m):  # noqa: ANN001, ANN202
 
 
 @_jit
-def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001, ANN202
-    """X = Π_K(Aᵀλ) (n, d) and its Jacobian blocks J (n, d, d); returns (⟨v, x⟩, ‖x‖², σ bound).
+def _project(A3, lam, mu, caps, has_caps, lo, uncapped_bound, x, J):  # noqa: ANN001, ANN202
+    """X = Π_C(Aᵀλ) (n, d) and its Jacobian blocks J (n, d, d); returns (⟨v, x⟩, ‖x‖², σ bound).
 
-    Projection of v_i = (s, t) onto {‖t‖ ≤ μ s} (then onto s ≤ cap when exceeded); see cones.py.
+    C_i is cone i shifted by the least normal force: {(s, t): ‖t‖ ≤ μ (s − lo_i)} (lo a (0,) array: no
+    shift), then capped at s ≤ cap_i when exceeded; see cones.py. The projection onto a + K is
+    a + Π_K(v − a) with a = (lo_i, 0): the shifted problem projects v − a and adds a back (same Jacobian).
+    The bound is C's support function σ_C(v) = ⟨v, a⟩ + σ_K'(v), K' the cone capped at cap_i − lo_i.
     """
     n, m, d = A3.shape
+    has_lo = lo.shape[0] > 0
     vp = 0.0
     pp = 0.0
     bound = 0.0
@@ -219,6 +224,9 @@ def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001
             a += A3[i, k, 1] * lam[k]
             if d == 3:
                 c += A3[i, k, 2] * lam[k]
+        a0 = lo[i] if has_lo else 0.0
+        sv = s  # the unshifted normal part, for ⟨v, x⟩ and the bound
+        s = s - a0  # v − a: project onto the unshifted cone
         for r_ in range(d):
             for c_ in range(d):
                 J[i, r_, c_] = 0.0
@@ -252,8 +260,8 @@ def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001
                 J[i, 2, 2] = k_ * mu * mu * uc * uc + cc * (1.0 - uc * uc)
             else:
                 J[i, 1, 1] = k_ * mu * mu
-        if has_caps and p0 > caps[i]:
-            cap = caps[i]
+        if has_caps and p0 > caps[i] - a0:
+            cap = caps[i] - a0
             lim = mu * cap
             for r_ in range(d):
                 for c_ in range(d):
@@ -273,17 +281,24 @@ def _project(A3, lam, mu, caps, has_caps, uncapped_bound, x, J):  # noqa: ANN001
                 J[i, 2, 2] = cc * (1.0 - uc * uc)
             else:
                 p0, p1 = cap, (lim if a > 0.0 else -lim)
+        p0 += a0  # back to the shifted cone: x = a + Π(v − a)
         x[i, 0] = p0
         x[i, 1] = p1
         if d == 3:
             x[i, 2] = p2
-        vp += s * p0 + a * p1 + c * p2
-        pi2 = p0 * p0 + p1 * p1 + p2 * p2
-        pp += pi2
+        vp += sv * p0 + a * p1 + c * p2
+        pp += p0 * p0 + p1 * p1 + p2 * p2
         if has_caps:
-            bound += caps[i] * max(0.0, s + mu * r)
+            bound += a0 * sv + (caps[i] - a0) * max(0.0, sv + mu * r)
         else:
-            bound += uncapped_bound * math.sqrt(pi2)
+            # ‖Π_K(v)‖ of the unshifted cone (Moreau: ⟨v, y⟩ ≤ ‖Π_K(v)‖ ‖y‖ for y in K)
+            if r <= mu * sv and sv >= 0.0:
+                pk = math.sqrt(sv * sv + r * r)
+            elif mu * r <= -sv:
+                pk = 0.0
+            else:
+                pk = (sv + mu * r) / math.sqrt(1.0 + mu * mu)
+            bound += a0 * sv + uncapped_bound * pk
     return vp, pp, bound
 
 
@@ -317,7 +332,7 @@ def _dot(a, b):  # noqa: ANN001, ANN202
 
 
 @_jit
-def newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x_out, lam_out):  # noqa: ANN001, ANN201
+def newton(A3, Minv, b, mu, caps, has_caps, lo, lam0, warm, prm, x_out, lam_out):  # noqa: ANN001, ANN201
     """Semismooth Newton on the dual; writes x (n, d) and λ (m,) and returns (status, fail code, iterations).
 
     On INFEASIBLE, lam_out is the unit certificate direction and x_out is untouched garbage.
@@ -361,7 +376,7 @@ def newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x_out, lam_out):  #
     step = np.empty(m)
     AJ = np.empty((m, d))
 
-    vp, pp, bound = _project(A3, lam, mu, caps, has_caps, ubound, x, J)
+    vp, pp, bound = _project(A3, lam, mu, caps, has_caps, lo, ubound, x, J)
     lb = _dot(lam, b)
     q = lb - vp + 0.5 * pp
     gnorm = _residual(A3, x, b, grad)
@@ -419,7 +434,7 @@ def newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x_out, lam_out):  #
         for _ in range(armijo_max):
             for a in range(m):
                 lam_t[a] = lam[a] + tau * step[a]
-            vp_t, pp_t, bound_t = _project(A3, lam_t, mu, caps, has_caps, ubound, x_t, J_t)
+            vp_t, pp_t, bound_t = _project(A3, lam_t, mu, caps, has_caps, lo, ubound, x_t, J_t)
             lb_t = _dot(lam_t, b)
             q_t = lb_t - vp_t + 0.5 * pp_t
             gnorm_t = _residual(A3, x_t, b, grad_t)
@@ -442,7 +457,7 @@ def newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x_out, lam_out):  #
             for _ in range(expand_max):
                 for a in range(m):
                     lam_e[a] = lam[a] + 2.0 * tau * step[a]
-                vp_e, pp_e, bound_e = _project(A3, lam_e, mu, caps, has_caps, ubound, x_e, J_e)
+                vp_e, pp_e, bound_e = _project(A3, lam_e, mu, caps, has_caps, lo, ubound, x_e, J_e)
                 lb_e = _dot(lam_e, b)
                 q_e = lb_e - vp_e + 0.5 * pp_e
                 if q_e - q < linear * 2.0 * tau * slope:
@@ -480,7 +495,7 @@ def rhs(g, y, rank_deficient, m, b):  # noqa: ANN001, ANN201
 
 
 @_jit
-def solve_one(p, nrm, g, weight, mu, caps, has_caps, rank_deficient, lam0, warm, prm):  # noqa: ANN001, ANN201
+def solve_one(p, nrm, g, weight, mu, caps, has_caps, lo, rank_deficient, lam0, warm, prm):  # noqa: ANN001, ANN201
     """One full solve from the grasp's raw arrays: build, rhs, Newton and the physical quantities.
 
     Returns (status, fail code, iterations, f_O (n, d) [N], f_n (n,) [N], f_t (n, d) [N], friction use (n,),
@@ -499,7 +514,7 @@ def solve_one(p, nrm, g, weight, mu, caps, has_caps, rank_deficient, lam0, warm,
     mom = rhs(g, y, rank_deficient, m, b)
     if abs(mom) > prm[P_EQ_TOL]:
         return UNBALANCED, FAIL_NONE, 0, f, fn, ft, use, math.inf, math.nan, lam, mom
-    status, code, it = newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x, lam)
+    status, code, it = newton(A3, Minv, b, mu, caps, has_caps, lo, lam0, warm, prm, x, lam)
     if status != OPTIMAL:
         return status, code, it, f, fn, ft, use, math.inf, math.nan, lam, mom
     cost, res = physical(R, A3, nrm, x, g, weight, mu, length, f, fn, ft, use)
@@ -541,7 +556,7 @@ def physical(R, A3, nrm, x, g, weight, mu, length, f, fn, ft, use):  # noqa: ANN
 
 
 @_jit
-def solve_batch(A3, Minv, y, rank_deficient, G, mu, caps, has_caps, parent, prm, cost, lam, status, iters):  # noqa: ANN001, ANN201
+def solve_batch(A3, Minv, y, rank_deficient, G, mu, caps, has_caps, lo, parent, prm, cost, lam, status, iters):  # noqa: ANN001, ANN201
     """Solve B problems of one grasp at gravity directions G (B, d), warm-starting from earlier solutions.
 
     parent[k] < k is the index of a direction near G[k] solved before it (−1: cold start); its dual λ is
@@ -564,9 +579,9 @@ def solve_batch(A3, Minv, y, rank_deficient, G, mu, caps, has_caps, parent, prm,
         warm = pk >= 0 and status[pk] == OPTIMAL
         if warm:
             lam_k[:] = lam[pk]
-        st, code, it = newton(A3, Minv, b, mu, caps, has_caps, lam_k, warm, prm, x, lam_k)
+        st, code, it = newton(A3, Minv, b, mu, caps, has_caps, lo, lam_k, warm, prm, x, lam_k)
         if st == FAILED and warm:  # a poor warm start: retry cold
-            st, code, it2 = newton(A3, Minv, b, mu, caps, has_caps, lam_k, False, prm, x, lam_k)
+            st, code, it2 = newton(A3, Minv, b, mu, caps, has_caps, lo, lam_k, False, prm, x, lam_k)
             it += it2
         status[k] = st
         iters[k] = it
@@ -582,7 +597,7 @@ def solve_batch(A3, Minv, y, rank_deficient, G, mu, caps, has_caps, parent, prm,
 
 
 @_jit
-def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lam0, warm, prm, lam_out):  # noqa: ANN001, ANN201
+def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lo, lam0, warm, prm, lam_out):  # noqa: ANN001, ANN201
     """One solve of a prepared grasp at gravity direction g (d,); returns (status, cost [(m g)²], iterations).
 
     lam_out receives λ (the unit certificate when INFEASIBLE). A FAILED warm start is retried cold.
@@ -593,9 +608,9 @@ def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lam0, warm, prm
     mom = rhs(g, y, rank_deficient, m, b)
     if abs(mom) > prm[P_EQ_TOL]:
         return UNBALANCED, math.inf, 0
-    st, code, it = newton(A3, Minv, b, mu, caps, has_caps, lam0, warm, prm, x, lam_out)
+    st, code, it = newton(A3, Minv, b, mu, caps, has_caps, lo, lam0, warm, prm, x, lam_out)
     if st == FAILED and warm:
-        st, code, it2 = newton(A3, Minv, b, mu, caps, has_caps, lam0, False, prm, x, lam_out)
+        st, code, it2 = newton(A3, Minv, b, mu, caps, has_caps, lo, lam0, False, prm, x, lam_out)
         it += it2
     if st != OPTIMAL:
         return st, math.inf, it
@@ -662,9 +677,9 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
             break
         _chol_inverse(L, Minv, mp)
         warm = it > 1
-        st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, lam, warm, prm, x, lam_t)
+        st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, np.empty(0), lam, warm, prm, x, lam_t)
         if st == FAILED and warm:
-            st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, lam, False, prm, x, lam_t)
+            st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, np.empty(0), lam, False, prm, x, lam_t)
         if st != OPTIMAL:
             if it == 1:
                 status = st

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handplan._pydrake import pydrake as _drake
-from handplan.core.friction.cones import ConeProblem, describe_caps, describe_mu
+from handplan.core.friction.cones import ConeProblem, describe_caps, describe_least, describe_mu
 from handplan.core.friction.solution import RawSolution
 from handplan.core.statics import grasp_matrix
 
@@ -60,14 +60,17 @@ def solve_clarabel(prob: ConeProblem, b: Array) -> RawSolution:
         fi = f[d * i : d * i + d]
         nv = normals[i]
         T = prob.R[i][:, 1:].T  # (d−1, d) tangent directions
-        prog.AddLinearConstraint(-nv.reshape(1, d), [0.0], [np.inf], fi)
+        lo = 0.0 if prob.least is None else float(prob.lo_arr[i])
+        prog.AddLinearConstraint(-nv.reshape(1, d), [lo], [np.inf], fi)
         if prob.caps_scaled is not None:
             prog.AddLinearConstraint(-nv.reshape(1, d), [-np.inf], [prob.caps_scaled[i]], fi)
         if prob.mu == 0.0:
             prog.AddLinearEqualityConstraint(T, np.zeros(d - 1), fi)
         else:
             Acone = np.vstack([-prob.mu * nv.reshape(1, d), T])
-            prog.AddLorentzConeConstraint(Acone, np.zeros(d), fi)
+            shift = np.zeros(d)
+            shift[0] = -prob.mu * lo  # the shifted cone: ‖f_t‖ ≤ μ (f_n − f_min)
+            prog.AddLorentzConeConstraint(Acone, shift, fi)
     prog.AddQuadraticCost(2.0 * np.eye(n * d), np.zeros(n * d), f, is_convex=True)
     result = ClarabelSolver().Solve(prog, None, clarabel_options())
     status = result.get_solution_result()
@@ -77,7 +80,8 @@ def solve_clarabel(prob: ConeProblem, b: Array) -> RawSolution:
         residual = float(np.abs(S * (G @ fO.reshape(-1)) - b).max())
         fn = -np.einsum("ij,ij->i", fO, normals)
         ft = np.linalg.norm(fO + fn[:, None] * normals, axis=1)
-        worst = max(residual, float(np.max(-fn)), float(np.max(ft - prob.mu * fn)))
+        lo_all = np.zeros(n) if prob.least is None else prob.lo_arr
+        worst = max(residual, float(np.max(lo_all - fn)), float(np.max(ft - prob.mu * (fn - lo_all))))
         if prob.caps_scaled is not None:
             worst = max(worst, float(np.max(fn - prob.caps_scaled)))
         if worst > FEASIBLE_TOL:
@@ -93,12 +97,13 @@ def solve_clarabel(prob: ConeProblem, b: Array) -> RawSolution:
         return RawSolution("optimal", x, None, -1)
     if status in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded):
         bound = f"their caps ({describe_caps(prob.caps)})" if prob.caps is not None else "any bound"
+        least = "" if prob.least is None else f" and at least {describe_least(prob.least)}"
         return RawSolution(
             "infeasible",
             None,
             None,
             -1,
             f"no contact forces inside the friction cones ({describe_mu(prob.mu)}) with normal forces below "
-            f"{bound} balance the weight {g.weight:.4g} N (Clarabel: {status.name})",
+            f"{bound}{least} balance the weight {g.weight:.4g} N (Clarabel: {status.name})",
         )
     return RawSolution("failed", None, None, -1, f"Clarabel returned {status.name}")

@@ -4,6 +4,10 @@ A finger at contact i pushes with f_i; with n_i the OUTWARD unit normal its norm
 and its friction (tangential) part f_t,i = f_i + f_n,i n_i. The cone of friction coefficient μ ≥ 0 is
 ‖f_t,i‖ ≤ μ f_n,i with f_n,i ≥ 0 (μ = 0: normal forces only); an optional cap adds f_n,i ≤ f_max,i [N].
 
+A least normal force f_min,i ≥ 0 [N] (a planning margin: no idle finger) shifts cone i along the push
+direction: f_i − f_min,i (−n_i) ∈ K_μ, i.e. ‖f_t,i‖ ≤ μ (f_n,i − f_min,i). Every force of the shifted cone
+pushes with at least f_min,i and keeps its friction inside the unshifted cone with slack μ f_min,i.
+
 Contact coordinates. The frame R_i (d, d) of contact i has the push direction −n_i as its first column and
 tangent directions after it; x_i = R_iᵀ f_i / (m g) = (s, t) is the force in units of the weight, s the
 normal part and t the tangential one, so the cone is {(s, t): ‖t‖ ≤ μ s} and the cap s ≤ f_max,i / (m g).
@@ -15,13 +19,15 @@ v = (s, t), inside the cone Π(v) = v (Jacobian I); in the polar cone (μ‖t‖
 goes onto the boundary ray through t, Π(v) = α (1, μ û) with α = (s + μ‖t‖)/(1 + μ²), û = t/‖t‖, and Jacobian
 (1/(1+μ²)) (1, μû)(1, μû)ᵀ + (αμ/‖t‖) [0, 0; 0, I − ûûᵀ]. If that exceeds the cap, the projection is onto
 the disk s = cap, ‖t‖ ≤ μ cap: the projection onto the intersection of a convex set with a half-space lies
-on the half-space's boundary whenever the projection onto the set alone violates it.
+on the half-space's boundary whenever the projection onto the set alone violates it. The shifted cone
+a + K (a = (lo_i, 0), lo_i = f_min,i / (m g)) projects as Π_{a+K}(v) = a + Π_K(v − a), with the same
+Jacobian; with a cap, K is capped at cap_i − lo_i.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -35,6 +41,7 @@ __all__ = [
     "NORMAL_SIDE_TOL",
     "ConeProblem",
     "check_caps",
+    "check_least",
     "check_mu",
     "check_normals",
     "describe_caps",
@@ -112,6 +119,40 @@ def check_caps(max_normal_force: Any, n: int) -> Array | None:
     return c
 
 
+def check_least(min_normal_force: Any, n: int, caps: Array | None = None) -> Array | None:
+    """Least normal forces as (n,) [N] (a scalar applies to every contact), or None for none (all zero).
+
+    Raises:
+        GraspError: a value that is not a finite force ≥ 0, a shape other than () or (n,), or a least force
+            at or above that contact's cap (no force would be left inside the cone).
+    """
+    if min_normal_force is None:
+        return None
+    try:
+        lo = np.array(min_normal_force, dtype=float)
+    except (TypeError, ValueError):
+        raise GraspError(
+            f"min_normal_force must be a number ≥ 0 or ({n},) numbers ≥ 0 [N], got {min_normal_force!r}"
+        ) from None
+    if lo.ndim == 0:
+        lo = np.full(n, float(lo))
+    if lo.shape != (n,):
+        raise GraspError(f"min_normal_force must be a scalar or have shape ({n},) [N], got shape {lo.shape}")
+    bad = ~(np.isfinite(lo) & (lo >= 0.0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GraspError(f"min_normal_force[{i}] is {lo[i]!r}; every least normal force must be finite and ≥ 0 [N]")
+    if caps is not None and np.any(lo >= caps):
+        i = int(np.argmax(lo >= caps))
+        raise GraspError(
+            f"min_normal_force[{i}] = {lo[i]:.4g} N is not below max_normal_force[{i}] = {caps[i]:.4g} N: "
+            "the least normal force must be below the cap"
+        )
+    if not lo.any():
+        return None
+    return lo
+
+
 # ------------------------------------------------------------------------------------------ the problem
 
 
@@ -120,7 +161,8 @@ class ConeProblem:
     """One grasp's contact forces in contact coordinates: A x = b(ĝ), x_i = R_iᵀ f_i / (m g) in cone i.
 
     Built once per grasp (:meth:`build`) and solved at many gravity directions (:meth:`rhs`). x_i = (s, t)
-    as in the module docstring; with caps, s_i ≤ caps_arr[i].
+    as in the module docstring; with caps, s_i ≤ caps_arr[i]; with least normal forces, ‖t_i‖ ≤ μ (s_i −
+    lo_arr[i]).
 
     Attributes:
         grasp: the grasp (contacts, outward normals, mass, gravity).
@@ -138,6 +180,8 @@ class ConeProblem:
         wdim: m, the wrench dimension.
         caps_arr: (n,) caps / (m g), or (0,) without caps (the kernels' form).
         y_arr: (m,) null_y, or zeros.
+        least: (n,) least normal forces [N] (the shifted cones), or None.
+        lo_arr: (n,) least / (m g), or (0,) without (the kernels' form).
     """
 
     grasp: Grasp
@@ -153,10 +197,19 @@ class ConeProblem:
     wdim: int
     caps_arr: Array
     y_arr: Array
+    least: Array | None = None
+    lo_arr: Array = field(default_factory=lambda: NO_CAPS)
+
+    @property
+    def bounded(self) -> bool:
+        """True with caps or least normal forces: the cost is then not homogeneous in the weight."""
+        return self.caps is not None or self.least is not None
 
     @staticmethod
-    def build(grasp: Grasp, mu: float, caps: Array | None) -> ConeProblem:
-        """The problem of ``grasp`` with friction ``mu`` (checked) and optional caps (n,) [N] (checked).
+    def build(grasp: Grasp, mu: float, caps: Array | None, least: Array | None = None) -> ConeProblem:
+        """The problem of ``grasp`` with friction ``mu``, optional caps (n,) and least normal forces (n,) [N].
+
+        ``caps`` and ``least`` are checked by :func:`check_caps` and :func:`check_least`.
 
         Raises:
             GraspError: the grasp has no normals, or one points into the object.
@@ -169,8 +222,9 @@ class ConeProblem:
         null_y = y_arr if grasp.rank_deficient else None
         caps_arr = NO_CAPS if caps is None else caps / grasp.weight
         caps_scaled = None if caps is None else caps_arr.tolist()
+        lo_arr = NO_CAPS if least is None else least / grasp.weight
         return ConeProblem(
-            grasp, mu, caps, R, A, A3, AAt_inv, null_y, caps_scaled, length, m, caps_arr, y_arr
+            grasp, mu, caps, R, A, A3, AAt_inv, null_y, caps_scaled, length, m, caps_arr, y_arr, least, lo_arr
         )
 
     def rhs(self, g: Array) -> tuple[Array, str | None]:
@@ -210,6 +264,15 @@ def describe_caps(caps: Array | None) -> str:
     if np.all(caps == caps[0]):
         return f"max_normal_force {caps[0]:.4g} N"
     return "max_normal_force [" + ", ".join(f"{c:.4g}" for c in caps) + "] N"
+
+
+def describe_least(least: Array | None) -> str:
+    """Least normal forces as a reason names them: "min_normal_force 0.2 N" (or per contact); "" for None."""
+    if least is None:
+        return ""
+    if np.all(least == least[0]):
+        return f"min_normal_force {least[0]:.4g} N"
+    return "min_normal_force [" + ", ".join(f"{c:.4g}" for c in least) + "] N"
 
 
 def describe_mu(mu: float) -> str:

@@ -15,8 +15,9 @@ they are tried — each returns when it proves its answer, else hands on to the 
    none of the seeds' support problems is feasible, no attitude is: every open hemisphere holds a seed.
    At a corner of K where the dual is unbounded, the ascent's own forces are the answer
    (``solver="farthest_ascent"``).
-3. **With caps: the uncapped optimum, then rings + descent + polish.** Caps only remove force systems, so
-   where the uncapped optimum's forces respect the caps it is the capped optimum too. Otherwise a
+3. **With caps or least normal forces: the unbounded optimum, then rings + descent + polish.** Caps
+   and least normal forces (shifted cones) only remove force systems, so where the uncapped optimum's
+   forces respect them it is the optimum too. Otherwise a
    Fibonacci grid (or a circle's) and rings of CAP_RING_RADII_RAD around the uncapped optimum are solved
    in compiled batches; Riemannian gradient descent runs from the best REFINE_STARTS distinct samples,
    gradient sampling follows a crease where the descent stopped at a kink, and a Nelder–Mead polish
@@ -48,7 +49,15 @@ from handplan.core.friction._directions import (
 )
 from handplan.core.friction._evaluator import Evaluator
 from handplan.core.friction.clarabel import FEASIBLE_TOL
-from handplan.core.friction.cones import ConeProblem, check_caps, check_mu, describe_caps, describe_mu
+from handplan.core.friction.cones import (
+    ConeProblem,
+    check_caps,
+    check_least,
+    check_mu,
+    describe_caps,
+    describe_least,
+    describe_mu,
+)
 from handplan.core.friction.solution import FrictionSolution, RawSolution, package_solution
 from handplan.core.friction.solve import check_solver, solve_contact_forces, solve_problem
 from handplan.core.sphere import points_on_circle, tangent_basis
@@ -82,6 +91,7 @@ def optimal_attitude_friction(
     mu: float,
     *,
     max_normal_force: float | ArrayLike | None = None,
+    min_normal_force: float | ArrayLike | None = None,
     solver: str = "auto",
     grid_points: int | None = None,
     check_theorem: bool = True,
@@ -97,6 +107,9 @@ def optimal_attitude_friction(
         grasp: contacts, outward unit normals, mass and gravity.
         mu: Coulomb friction coefficient ≥ 0.
         max_normal_force: optional cap on each normal force [N], scalar or (n,).
+        min_normal_force: optional least normal force [N], scalar or (n,): the cones are shifted (see
+            :func:`~handplan.core.friction.solve.solve_contact_forces`). Like caps, it only removes force
+            systems, so it is searched as caps are (step 3).
         solver: as for :func:`~handplan.core.friction.solve.solve_contact_forces`.
         grid_points: directions of the grid search (caps or Clarabel; default GRID_POINTS_SPHERE = 200 on the
             sphere, GRID_POINTS_CIRCLE = 120 on a circle).
@@ -114,7 +127,8 @@ def optimal_attitude_friction(
     """
     mu_ = check_mu(mu)
     solver = check_solver(solver)
-    prob = ConeProblem.build(grasp, mu_, check_caps(max_normal_force, grasp.n))
+    caps = check_caps(max_normal_force, grasp.n)
+    prob = ConeProblem.build(grasp, mu_, caps, check_least(min_normal_force, grasp.n, caps))
     if grid_points is not None and (isinstance(grid_points, bool) or int(grid_points) < 4):
         raise GraspError(f"grid_points must be an integer ≥ 4, got {grid_points!r}")
     circle = search_circle(grasp)
@@ -139,6 +153,8 @@ def optimal_attitude_friction(
     def infeasible(why: str) -> AttitudeResult:
         sol_star = solve_problem(prob, g_star, solver)
         capped = "" if prob.caps is None else f" and {describe_caps(prob.caps)}"
+        if prob.least is not None:
+            capped += f" and {describe_least(prob.least)}"
         reason = (
             f"no attitude is feasible with {describe_mu(mu_)}{capped}: {why}; at the theorem's direction: "
             f"{sol_star.reason}"
@@ -160,7 +176,7 @@ def optimal_attitude_friction(
             f"the fingers' pushes within the cones give no net force without a net moment (certified along "
             f"{ascent.seeds} directions that cover every half-{'sphere' if circle is None else 'circle'})"
         )
-    if prob.caps is None and ascent is not None and ascent.g is not None:
+    if not prob.bounded and ascent is not None and ascent.g is not None:
         sol = solve_problem(prob, ascent.g, solver)
         if sol.feasible:
             return result(ascent.g, sol)
@@ -172,9 +188,9 @@ def optimal_attitude_friction(
             )
             if held.residual <= FEASIBLE_TOL * grasp.weight:
                 return result(ascent.g, held)
-    if prob.caps is not None and ascent is not None and ascent.g is not None:
-        # 3. Caps only remove force systems, so V_capped ≥ V_uncapped ≥ the uncapped optimum everywhere:
-        # where the uncapped optimum's forces respect the caps, it is the capped optimum too.
+    if prob.bounded and ascent is not None and ascent.g is not None:
+        # 3. Caps (and least normal forces) only remove force systems, so V_capped ≥ V_uncapped ≥ the
+        # uncapped optimum everywhere: where the uncapped optimum's forces respect them, it is the optimum.
         sol = solve_problem(prob, ascent.g, solver)
         if sol.feasible and sol.cost <= ascent.cost * (1.0 + THEOREM_COST_RTOL):
             return result(ascent.g, sol)
@@ -209,7 +225,7 @@ def optimal_attitude_friction(
         return infeasible(f"none of {k} sampled gravity directions nor the theorem's can be held")
     chosen = _distinct_best(G, costs, feasible)
     best_g, best_cost = _descend(ev, G, costs, lams, chosen, circle, solver)
-    if prob.caps is not None:
+    if prob.bounded:
         best_g, best_cost = simplex_polish(ev, best_g, best_cost, circle)
     return _final(prob, solver, best_g, G[chosen[0]], result)
 

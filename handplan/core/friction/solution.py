@@ -62,6 +62,7 @@ class FrictionSolution:
         gravity_dir_O: (d,) unit gravity direction in O.
         mu: the friction coefficient.
         max_normal_force: (n,) caps [N], or None.
+        min_normal_force: (n,) least normal forces [N] (the shifted cones), or None.
         iterations: Newton iterations (−1 for Clarabel).
         residual: ‖net wrench‖ [N; N·m] of forces and weight (NaN when infeasible).
     """
@@ -80,6 +81,7 @@ class FrictionSolution:
     iterations: int
     residual: float
     dual: Array | None = field(default=None, repr=False)  # (m,) scaled multiplier (internal: ∂cost/∂ĝ)
+    min_normal_force: Array | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (arrays as lists, None where infeasible)."""
@@ -99,6 +101,7 @@ class FrictionSolution:
             "gravity_dir_O": self.gravity_dir_O.tolist(),
             "mu": self.mu,
             "max_normal_force_N": None if self.max_normal_force is None else self.max_normal_force.tolist(),
+            "min_normal_force_N": None if self.min_normal_force is None else self.min_normal_force.tolist(),
             "iterations": self.iterations,
             "residual": self.residual if self.feasible else None,
         }
@@ -109,6 +112,7 @@ def package_solution(prob: ConeProblem, g: Array, raw: RawSolution, solver: str)
     grasp = prob.grasp
     n, d = grasp.n, grasp.dim
     caps = None if prob.caps is None else readonly(prob.caps)
+    least = None if prob.least is None else readonly(prob.least)
     if raw.status != "optimal" or raw.x is None:
         nan = np.full((n, d), np.nan)
         return FrictionSolution(
@@ -125,6 +129,8 @@ def package_solution(prob: ConeProblem, g: Array, raw: RawSolution, solver: str)
             caps,
             raw.iterations,
             math.nan,
+            None,
+            least,
         )
     W = grasp.weight
     x = raw.x * W  # (n, d) contact-frame forces [N]
@@ -155,4 +161,5 @@ def package_solution(prob: ConeProblem, g: Array, raw: RawSolution, solver: str)
         raw.iterations,
         float(np.linalg.norm(w)),
         None if raw.lam is None else readonly(raw.lam),
+        least,
     )

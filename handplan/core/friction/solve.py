@@ -8,6 +8,7 @@ contact forces solve the second-order cone program (SOCP)::
                 f_n,i = −f_i·n_i ≥ 0                       (n_i the OUTWARD normal: the finger pushes in)
                 ‖f_i + f_n,i n_i‖ ≤ μ f_n,i                (tangential part inside the cone)
                 f_n,i ≤ f_max,i                            (optional cap on the normal force)
+                ‖f_t,i‖ ≤ μ (f_n,i − f_min,i)               (optional least normal force: the cone shifted)
 
 Two solvers give the same answers (tests/test_friction.py checks them against each other and against cvxpy):
 
@@ -51,9 +52,11 @@ from handplan.core.friction.cones import (
     NO_CAPS,
     ConeProblem,
     check_caps,
+    check_least,
     check_mu,
     check_normals,
     describe_caps,
+    describe_least,
     describe_mu,
     unbalanced_reason,
 )
@@ -130,18 +133,29 @@ def dual_newton(prob: ConeProblem, b: Array, lam0: Array | None = None) -> RawSo
     warm = lam0 is not None
     lam_in = np.asarray(lam0, dtype=float) if warm else lam
     status, code, it = K.newton(
-        prob.A3, prob.AAt_inv, b, prob.mu, prob.caps_arr, prob.caps is not None, lam_in, warm, PARAMS, x, lam
+        prob.A3,
+        prob.AAt_inv,
+        b,
+        prob.mu,
+        prob.caps_arr,
+        prob.caps is not None,
+        prob.lo_arr,
+        lam_in,
+        warm,
+        PARAMS,
+        x,
+        lam,
     )
     if status == K.OPTIMAL:
         return RawSolution("optimal", x, lam, it)
     if status == K.INFEASIBLE:
         return RawSolution(
-            "infeasible", None, lam, it, certificate_reason(prob.grasp, prob.mu, prob.caps, lam)
+            "infeasible", None, lam, it, certificate_reason(prob.grasp, prob.mu, prob.caps, lam, prob.least)
         )
     return RawSolution("failed", None, None, it, fail_reason(code))
 
 
-def certificate_reason(g: Grasp, mu: float, caps: Array | None, y: Array) -> str:
+def certificate_reason(g: Grasp, mu: float, caps: Array | None, y: Array, least: Array | None = None) -> str:
     """Why no forces exist, from the Farkas direction y (m,) the dual Newton method certified."""
     d = g.dim
     bound = (
@@ -150,6 +164,8 @@ def certificate_reason(g: Grasp, mu: float, caps: Array | None, y: Array) -> str
         else f"{UNCAPPED_FORCE_BOUND:.0e} × the weight"
     )
     # (uncapped: no forces of norm below that bound exist; see the module docstring)
+    if least is not None:
+        bound += f" and at least {describe_least(least)}"
     return (
         f"no contact forces inside the friction cones ({describe_mu(mu)}) with normal forces below {bound} "
         f"balance the weight {g.weight:.4g} N: every allowed force has a non-positive component along the "
@@ -188,6 +204,7 @@ def solve_contact_forces(
     mu: float,
     max_normal_force: float | ArrayLike | None = None,
     *,
+    min_normal_force: float | ArrayLike | None = None,
     solver: str = "auto",
 ) -> FrictionSolution:
     """The least contact forces Σ‖f_i‖² that hold the object inside Coulomb friction cones.
@@ -197,6 +214,8 @@ def solve_contact_forces(
         gravity_dir: (d,) direction gravity points, in O (normalized here).
         mu: Coulomb friction coefficient, finite and ≥ 0 (0 = frictionless contacts).
         max_normal_force: optional cap on each normal force [N], a scalar or (n,), positive.
+        min_normal_force: optional least normal force [N], a scalar or (n,), ≥ 0 and below the caps: each
+            cone is shifted, ‖f_t,i‖ ≤ μ (f_n,i − f_min,i) (a planning margin: no idle finger).
         solver: ``"auto"`` (purpose-built dual Newton with a Clarabel fallback), ``"dual_newton"`` (the same),
             or ``"clarabel"`` (Drake MathematicalProgram + Clarabel, the reference).
 
@@ -210,8 +229,9 @@ def solve_contact_forces(
     mu_ = check_mu(mu)
     solver = check_solver(solver)
     caps = check_caps(max_normal_force, grasp.n)
+    least = check_least(min_normal_force, grasp.n, caps)
     if solver == "clarabel":
-        prob = ConeProblem.build(grasp, mu_, caps)
+        prob = ConeProblem.build(grasp, mu_, caps, least)
         return solve_problem(prob, unit_gravity_dir(grasp, gravity_dir), solver)
     normals = check_normals(grasp)
     g = unit_gravity_dir(grasp, gravity_dir)
@@ -226,29 +246,31 @@ def solve_contact_forces(
         mu_,
         NO_CAPS if caps is None else caps / W,
         capped,
+        NO_CAPS if least is None else least / W,
         grasp.rank_deficient,
         NO_CAPS,
         False,
         PARAMS,
     )
     if status == K.FAILED:  # rare: the reference solver decides
-        prob = ConeProblem.build(grasp, mu_, caps)
+        prob = ConeProblem.build(grasp, mu_, caps, least)
         b, _ = prob.rhs(g)
         return package_solution(
             prob, g, solve_clarabel(prob, b), f"clarabel (fallback: dual_newton {fail_reason(code)})"
         )
     g = readonly(g, copy=False)
     caps_ro = None if caps is None else readonly(caps, copy=False)
+    least_ro = None if least is None else readonly(least, copy=False)
     f, fn, ft, use = (readonly(a, copy=False) for a in (f, fn, ft, use))  # the kernel's fresh arrays, frozen
     if status == K.OPTIMAL:
         dual = readonly(lam, copy=False)
         return FrictionSolution(
-            True, f, fn, ft, use, cost, None, "dual_newton", g, mu_, caps_ro, it, res, dual
+            True, f, fn, ft, use, cost, None, "dual_newton", g, mu_, caps_ro, it, res, dual, least_ro
         )
     if status == K.INFEASIBLE:
-        reason, solver_name = certificate_reason(grasp, mu_, caps, lam), "dual_newton"
+        reason, solver_name = certificate_reason(grasp, mu_, caps, lam, least), "dual_newton"
     else:
         reason, solver_name = unbalanced_reason(grasp, g, mom), "equilibrium check"
     return FrictionSolution(
-        False, f, fn, ft, use, math.inf, reason, solver_name, g, mu_, caps_ro, it, math.nan
+        False, f, fn, ft, use, math.inf, reason, solver_name, g, mu_, caps_ro, it, math.nan, None, least_ro
     )
