@@ -128,7 +128,13 @@ class PlanResult:
         torques: joint → torque holding the grasp [N·m]; effort_limits joint → limit [N·m].
         wrist_wrench_W: for a floating hand, the wrench [N, N·m] the wrist applies to the palm, in W, about
             the palm origin; None for fixed bases.
-        friction: the friction solution's numbers (normal forces, friction use, …), or None.
+        friction: the friction solution's numbers (normal forces, friction use, …) at the planning cones
+            (μ_plan, least normal forces), or None.
+        margins: the margins planned with (docs/results.md "Margins"): ``friction`` (m_μ), ``mu_plan`` =
+            μ (1 − m_μ), ``min_normal_force_N`` (finger → N), ``idle_fingers``, ``disturbance_weights`` and
+            ``disturbance_N``; after IK ``disturbance`` (the push check, per direction), and
+            ``unmargined_cost_N2`` (the optimum's Σ‖f‖² without margins, the margins' force cost). None in
+            invalid results and files from before margins.
         ik: an :class:`IKReport`.
         timing_s: stage → wall time [s].
     """
@@ -160,6 +166,7 @@ class PlanResult:
     effort_limits: dict[str, float] = field(default_factory=dict)
     wrist_wrench_W: list[float] | None = None
     friction: dict[str, Any] | None = None
+    margins: dict[str, Any] | None = None
     ik: IKReport = field(default_factory=IKReport)
     timing_s: dict[str, float] = field(default_factory=dict)
 

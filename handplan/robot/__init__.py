@@ -3,7 +3,8 @@
 - :mod:`~handplan.robot.hands` — hand specs and the registry (``robots/``);
 - :mod:`~handplan.robot.objects` — object shapes: primitives and triangle meshes;
 - :mod:`~handplan.robot.ik` — Drake inverse kinematics: fingertips on the contacts, no penetration;
-- :mod:`~handplan.robot.torques` — Pinocchio joint torques τ = g(q) + Σ Jᵢᵀ fᵢ against the limits.
+- :mod:`~handplan.robot.torques` — Pinocchio joint torques τ = g(q) + Σ Jᵢᵀ fᵢ against the limits;
+- :mod:`~handplan.robot.disturbance` — the disturbance margin: the grasp resists a push in any direction.
 
 Imports the core; never the layers above (physics, review, run).
 """
@@ -17,6 +18,7 @@ _NAMES = {
     **dict.fromkeys(("Shape", "object_from_dict"), "handplan.robot.objects"),
     **dict.fromkeys(("HandModel", "IKResult", "get_hand_model", "solve_ik"), "handplan.robot.ik"),
     **dict.fromkeys(("TorqueResult", "hold_torques"), "handplan.robot.torques"),
+    **dict.fromkeys(("DisturbanceCheck", "check_disturbance"), "handplan.robot.disturbance"),
 }
 __all__ = sorted(_NAMES)
 __getattr__ = lazy_getattr(__name__, _NAMES)

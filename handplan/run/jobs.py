@@ -10,6 +10,14 @@ coefficient and planner options::
       index: [-0.03, 0.015, 0.0]
       middle: [-0.03, -0.015, 0.0]
     friction: 0.8                  # optional Coulomb μ; omitted: DEFAULT_MU, marked mu_assumed in the result
+    margins: {friction: 0.2, min_normal_force: 0.2, idle_fingers: [], disturbance: 0.5}   # optional
+
+Margins (docs/results.md "Margins"): every plan is made inside cones narrower than μ, with a least normal
+force at every finger the job names, and is checked to resist a push on the object in any direction:
+``friction`` the fraction μ_plan = μ (1 − friction) takes off μ (default DEFAULT_FRICTION_MARGIN),
+``min_normal_force`` the least push of every finger [N] (default DEFAULT_MIN_NORMAL_WEIGHTS × m g),
+``idle_fingers`` fingers allowed to carry nothing, ``disturbance`` the push in units of the weight m g
+(default DEFAULT_DISTURBANCE_WEIGHTS). 0 (or [] ) turns a margin off.
 
 Every plan works with a finite μ and fingers that only push: unlimited friction is no physical contact
 (docs/theory.md §9). Parsing is strict: unknown keys, wrong types, NaN and a finger named twice are
@@ -29,7 +37,17 @@ from typing import Any
 from handplan.errors import HandplanError, JobError
 from handplan.strict_yaml import load_yaml
 
-__all__ = ["DEFAULT_MU", "Job", "PlanOptions", "job_from_dict", "load_job", "load_yaml"]
+__all__ = [
+    "DEFAULT_DISTURBANCE_WEIGHTS",
+    "DEFAULT_FRICTION_MARGIN",
+    "DEFAULT_MIN_NORMAL_WEIGHTS",
+    "DEFAULT_MU",
+    "Job",
+    "PlanOptions",
+    "job_from_dict",
+    "load_job",
+    "load_yaml",
+]
 
 DEFAULT_CONTACT_TOLERANCE = 1e-3  # farthest a contact may be from the surface [m]
 # Coulomb μ assumed when a job gives none [-]: rubber or silicone fingertip pads on common plastic, wood,
@@ -37,6 +55,11 @@ DEFAULT_CONTACT_TOLERANCE = 1e-3  # farthest a contact may be from the surface [
 # those solids a static μ of 1.0; half of it leaves a factor of 2 for hard, worn or dusty pads and smooth,
 # slightly greasy objects. docs/theory.md §9.
 DEFAULT_MU = 0.5
+# Margins (docs/theory.md §10, measured in docs/simulation.md): the force-minimizing optimum lies on the
+# edge of what holds (friction use 1, an idle finger), so plans are made with slack.
+DEFAULT_FRICTION_MARGIN = 0.2  # μ_plan = μ (1 − 0.2): every finger keeps ≥ 20 % of its friction unused [-]
+DEFAULT_MIN_NORMAL_WEIGHTS = 0.1  # least normal force of each named finger, in units of m g [-]
+DEFAULT_DISTURBANCE_WEIGHTS = 0.5  # the push resisted in any direction, in units of m g [-]
 
 JOB_KEYS = {
     "id": "a job identifier (batches)",
@@ -50,8 +73,15 @@ JOB_KEYS = {
     "contact_tolerance": "farthest a contact may be from the surface [m]",
     "effort_limits": "joint -> limit [N·m], overriding the hand spec",
     "ik": "{restarts: int, seed: int, collision: bool}",
+    "margins": "{friction: [0, 1), min_normal_force: N ≥ 0, idle_fingers: [finger, ...], disturbance: ≥ 0 × m g}",
 }
 IK_KEYS = {"restarts", "seed", "collision"}
+MARGIN_KEYS = {
+    "friction": f"fraction of μ left unused: μ_plan = μ (1 − friction), in [0, 1) (default {DEFAULT_FRICTION_MARGIN:g})",
+    "min_normal_force": f"least normal force of each finger [N] ≥ 0 (default {DEFAULT_MIN_NORMAL_WEIGHTS:g} m g)",
+    "idle_fingers": "fingers allowed to carry no force (default none)",
+    "disturbance": f"push resisted in any direction, in units of m g, ≥ 0 (default {DEFAULT_DISTURBANCE_WEIGHTS:g})",
+}
 
 
 def _number(key: str, value: Any, *, minimum: float | None = None, strict: bool = False) -> float:
@@ -87,6 +117,11 @@ class PlanOptions:
             other than the default needs ``ik_restarts`` ≥ 1: the first solve starts from the nominal
             posture and draws nothing).
         collision: add the hand–object minimum-distance constraint where the geometry allows.
+        friction_margin: μ_plan = μ (1 − friction_margin) [-], in [0, 1).
+        min_normal_force: least normal force of every named finger [N], or None for
+            DEFAULT_MIN_NORMAL_WEIGHTS × m g (the object's weight).
+        idle_fingers: fingers exempt from ``min_normal_force`` (they may carry nothing).
+        disturbance_weights: the push the grasp must resist in any direction, in units of m g [-].
 
     Raises:
         JobError: an option that would do nothing with the others given (see above).
@@ -100,8 +135,23 @@ class PlanOptions:
     ik_restarts: int = 20
     ik_seed: int = 0
     collision: bool = True
+    friction_margin: float = DEFAULT_FRICTION_MARGIN
+    min_normal_force: float | None = None
+    idle_fingers: tuple[str, ...] = ()
+    disturbance_weights: float = DEFAULT_DISTURBANCE_WEIGHTS
 
     def __post_init__(self) -> None:
+        fm = self.friction_margin
+        if isinstance(fm, bool) or not isinstance(fm, int | float) or not (0.0 <= fm < 1.0):
+            raise JobError(
+                f"margins.friction must be a number in [0, 1) (μ_plan = μ (1 − friction)), got {fm!r}"
+            )
+        for key, v in (("min_normal_force", self.min_normal_force), ("disturbance", self.disturbance_weights)):
+            if v is None and key == "min_normal_force":
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v < 0.0:
+                raise JobError(f"margins.{key} must be a finite number ≥ 0, got {v!r}")
+        object.__setattr__(self, "idle_fingers", tuple(self.idle_fingers))
         if self.object_yaw is not None and self.object_position is None:
             raise JobError(
                 f"object_yaw ({self.object_yaw!r} rad) fixes the object's yaw only together with "
@@ -172,6 +222,18 @@ class Job:
         }
         if ik:
             d["ik"] = ik
+        margins = {
+            k: v
+            for k, v, dv in (
+                ("friction", o.friction_margin, defaults.friction_margin),
+                ("min_normal_force", o.min_normal_force, defaults.min_normal_force),
+                ("idle_fingers", list(o.idle_fingers), []),
+                ("disturbance", o.disturbance_weights, defaults.disturbance_weights),
+            )
+            if v != dv
+        }
+        if margins:
+            d["margins"] = margins
         return d
 
 
@@ -181,7 +243,40 @@ def _int(key: str, value: Any, minimum: int = 0) -> int:
     return int(value)
 
 
-def _options(d: Mapping[str, Any], ik: Mapping[str, Any], effort: Mapping[str, Any]) -> PlanOptions:
+def _margins(m: Any, fingers: Mapping[str, Any]) -> dict[str, Any]:
+    """PlanOptions' margin fields from the job's ``margins`` mapping (JobError for a bad key or value)."""
+    if not isinstance(m, Mapping) or set(m) - set(MARGIN_KEYS):
+        listing = "; ".join(f"{k}: {v}" for k, v in MARGIN_KEYS.items())
+        raise JobError(f"margins must be a mapping with keys {sorted(MARGIN_KEYS)} ({listing}), got {m!r}")
+    out: dict[str, Any] = {}
+    if m.get("friction") is not None:
+        fm = _number("margins.friction", m["friction"], minimum=0.0)
+        if fm >= 1.0:
+            raise JobError(f"margins.friction must be below 1 (μ_plan = μ (1 − friction) > 0), got {fm!r}")
+        out["friction_margin"] = fm
+    if m.get("min_normal_force") is not None:
+        out["min_normal_force"] = _number("margins.min_normal_force", m["min_normal_force"], minimum=0.0)
+    if m.get("disturbance") is not None:
+        out["disturbance_weights"] = _number("margins.disturbance", m["disturbance"], minimum=0.0)
+    idle = m.get("idle_fingers")
+    if idle is not None:
+        if not isinstance(idle, list | tuple) or not all(isinstance(f, str) for f in idle):
+            raise JobError(f"margins.idle_fingers must be a list of finger names, got {idle!r}")
+        unknown = [f for f in idle if f not in fingers]
+        if unknown:
+            raise JobError(
+                f"margins.idle_fingers names {unknown}, which the job's contacts do not "
+                f"({', '.join(fingers)}): an idle finger must be one of them"
+            )
+        if len(set(idle)) != len(idle):
+            raise JobError(f"margins.idle_fingers names a finger twice: {list(idle)!r}")
+        out["idle_fingers"] = tuple(idle)
+    return out
+
+
+def _options(
+    d: Mapping[str, Any], ik: Mapping[str, Any], effort: Mapping[str, Any], fingers: Mapping[str, Any]
+) -> PlanOptions:
     """The job's planner options (JobError for a bad value or an option that would do nothing)."""
     return PlanOptions(
         max_normal_force=None
@@ -203,6 +298,7 @@ def _options(d: Mapping[str, Any], ik: Mapping[str, Any], effort: Mapping[str, A
         ik_restarts=_int("ik.restarts", ik.get("restarts", PlanOptions.ik_restarts)),
         ik_seed=_int("ik.seed", ik.get("seed", PlanOptions.ik_seed)),
         collision=ik.get("collision", PlanOptions.collision),
+        **_margins(d.get("margins") or {}, fingers),
     )
 
 
@@ -251,7 +347,7 @@ def job_from_dict(d: Any, base_dir: str | Path | None = None, source: str = "job
     if not isinstance(effort, Mapping):
         raise JobError(f"{source}: effort_limits must be a mapping joint -> N·m, got {effort!r}")
     try:
-        options = _options(d, ik, effort)
+        options = _options(d, ik, effort, contacts)
     except JobError as e:
         raise JobError(f"{source}: {e}") from None
     job_id = d.get("id")

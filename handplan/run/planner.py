@@ -3,8 +3,9 @@
 The arrows of the pipeline (docs/architecture.md), and nothing else::
 
     contacts on the surface → Grasp at the COM → attitude (the theorem where its forces fit the cones, else
-      the friction search; μ is always finite: the job's, or DEFAULT_MU, marked assumed)
-      → Drake IK (X_WO, q, base pose) → forces in W → Pinocchio torques → PlanResult
+      the friction search; μ is always finite: the job's, or DEFAULT_MU, marked assumed; the cones are the
+      planning margins' μ_plan, shifted by the least normal forces: handplan.run.margins)
+      → Drake IK (X_WO, q, base pose) → forces in W → Pinocchio torques → the disturbance margin → PlanResult
 
 Malformed input raises a :class:`~handplan.errors.HandplanError`; a plan that fails (friction infeasible,
 unreachable, torque exceeded) is a result with that status and a reason.
@@ -33,6 +34,7 @@ from handplan.results import (
 from handplan.robot.hands import Hand, load_hand
 from handplan.robot.objects import Shape, object_from_dict
 from handplan.run.jobs import DEFAULT_MU, Job, PlanOptions
+from handplan.run.margins import resolve_margins
 
 __all__ = ["plan", "plan_job", "resolve_job_hand"]
 
@@ -155,6 +157,8 @@ def plan(
     com_O = np.asarray(shape.com_O, dtype=float)
     grasp = Grasp(p_OC - com_O, n_O, mass=shape.mass)
     theorem = theorem_attitude(grasp)  # pulling allowed: the bound every attitude's cost is measured against
+    margins = resolve_margins(options, mu_, fingers, grasp.weight)
+    least = margins.least
     base: dict[str, Any] = dict(
         hand=hand.name,
         hand_urdf=str(hand.urdf),
@@ -167,23 +171,34 @@ def plan(
         com_O=com_O,
         theorem_gravity_dir_O=theorem.gravity_dir_O,
         theorem_pushes=theorem.pushes,
-        theorem_in_cones=forces_in_cones(grasp, theorem.forces, mu_),
+        theorem_in_cones=forces_in_cones(grasp, theorem.forces, margins.mu_plan),
         mu=mu_,
         mu_assumed=mu_assumed,
         min_cost=grasp.min_cost,
         effort_limits=hand.effort_limits() | dict(options.effort_limits),
+        margins=margins.to_dict(),
     )
 
     # Attitude: pushing forces inside the cones (and under the caps). The search returns the theorem's
     # attitude (or its antipode) at once when those forces fit, and otherwise searches from it.
-    friction_options: dict[str, Any] = {}
-    if options.max_normal_force is not None:
-        friction_options["max_normal_force"] = options.max_normal_force
-    attitude = optimal_attitude(grasp, mu=mu_, **friction_options)
+    caps = None if options.max_normal_force is None else np.full(len(fingers), options.max_normal_force)
+    if caps is not None and least is not None and np.any(least >= caps):
+        return PlanResult(
+            status=FRICTION_INFEASIBLE,
+            reason=(
+                f"the least normal force (margins.min_normal_force = {float(least.max()):.3g} N) is not below "
+                f"max_normal_force = {options.max_normal_force:.3g} N: no force meets both"
+            ),
+            timing_s={"attitude": time.perf_counter() - t0},
+            **base,
+        )
+    attitude = optimal_attitude(grasp, mu=margins.mu_plan, max_normal_force=caps, min_normal_force=least)
     friction = attitude.friction
     if friction is None or not friction.feasible:
         timing["attitude"] = time.perf_counter() - t0
         why = getattr(friction, "reason", "") or "no attitude admits forces inside the friction cones"
+        if margins.describe():
+            why += f" (planned with the {margins.describe()}{margins.blame(grasp, caps)})"
         if mu_assumed:
             why += (
                 f" (mu = {DEFAULT_MU:g} was assumed: the job gives no friction; give `friction:` for "
@@ -199,6 +214,12 @@ def plan(
     f_O = np.asarray(friction.forces)
     g_O = np.asarray(attitude.gravity_dir_O)
     base.update(gravity_dir_O=g_O, cost=float(attitude.cost), friction=friction.to_dict())
+    if margins.describe():  # the margins' force cost: the optimum without them
+        bare = optimal_attitude(grasp, mu=mu_, max_normal_force=caps)
+        bare_cost = float(bare.cost) if bare.friction is not None and bare.friction.feasible else None
+        base["margins"] = margins.to_dict() | {"unmargined_cost_N2": bare_cost}
+    else:
+        base["margins"] = margins.to_dict() | {"unmargined_cost_N2": float(attitude.cost)}
     timing["attitude"] = time.perf_counter() - t0
 
     # Inverse kinematics (Drake).
@@ -281,6 +302,35 @@ def plan(
             timing_s=timing,
             **base,
         )
+    if margins.disturbance_N > 0.0:  # the disturbance margin, with the real Jacobians and limits
+        from handplan.robot.disturbance import check_disturbance
+
+        t3 = time.perf_counter()
+        push = check_disturbance(
+            hand,
+            ik.q,
+            X_WB,
+            X_WO,
+            grasp,
+            p_TC,
+            fingers=fingers,
+            force_N=margins.disturbance_N,
+            mu=margins.mu_plan,
+            max_normal_force=caps,
+            min_normal_force=least,
+            effort_limits=options.effort_limits,
+        )
+        timing["disturbance"] = time.perf_counter() - t3
+        timing["total"] = time.perf_counter() - t0
+        base["margins"] = base["margins"] | {"disturbance": push.to_dict()}
+        k = push.first_failure
+        if k is not None:
+            why = (
+                f"disturbance margin (margins.disturbance = {margins.disturbance_weights:g} m g): "
+                f"{push.reason[k]}"
+            )
+            status = FRICTION_INFEASIBLE if push.status[k] == "friction" else TORQUE_EXCEEDED
+            return PlanResult(status=status, reason=why, timing_s=timing, **base)
     return PlanResult(status=OK, timing_s=timing, **base)
 
 

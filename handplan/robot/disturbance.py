@@ -1,0 +1,190 @@
+"""The disturbance margin: the planned grasp resists a stated push on the object, in any direction.
+
+After IK, with the hand at its planned configuration q and the object at X_WO, a force F [N] of the stated
+magnitude pushes the object through its COM along each of DISTURBANCE_DIRECTIONS_W (±x, ±y, ±z and the
+eight diagonals (±1, ±1, ±1)/√3 of W). For each the fingers must balance the weight and the push together
+with forces inside the planning cones (μ_plan and the least normal forces, at the same contacts) and the
+joints must hold them within their limits: τ = g(q) + Σ Jᵢᵀ fᵢ from Pinocchio with the real Jacobians
+(:func:`~handplan.robot.torques.hold_torques`).
+
+The load −m g ẑ + F û is a weight of another size and direction, so each check is one force solve of the
+same grasp with an effective mass |m g ẑ − F û| / g at the gravity direction of that load (in O).
+
+Two point contacts (a pinch) carry no moment about the line through them: a push with a moment about that
+line cannot be resisted by any forces, and a simulation with point contact lets the object swing. Those
+directions are reported as ``unbalanced`` (not failed): the grasp's own weight is balanced by the plan, and
+no point-contact pinch resists them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from handplan.core.friction import solve_contact_forces
+from handplan.core.statics import Grasp
+from handplan.robot.hands import Hand
+from handplan.robot.torques import hold_torques
+
+__all__ = ["DISTURBANCE_DIRECTIONS_W", "DisturbanceCheck", "check_disturbance"]
+
+Array = NDArray[np.float64]
+
+
+def _directions() -> Array:
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    corners = np.array([[x, y, z] for x in (1, -1) for y in (1, -1) for z in (1, -1)], dtype=float)
+    return np.vstack([axes, corners / math.sqrt(3.0)])
+
+
+DISTURBANCE_DIRECTIONS_W = _directions()  # (14, 3) unit push directions in W: ±x, ±y, ±z, 8 diagonals
+LOAD_FLOOR_N = 1e-9  # a total load (weight + push) below this is no load: nothing to resist [N]
+
+
+@dataclass(frozen=True)
+class DisturbanceCheck:
+    """How the grasp resists a push of ``force_N`` along each direction of ``directions_W``.
+
+    Attributes:
+        force_N: the push's magnitude [N].
+        directions_W: (k, 3) unit push directions in W.
+        status: per direction "ok", "friction" (no forces in the planning cones balance weight and push),
+            "torque" (forces exist but some joint exceeds its limit) or "unbalanced" (two point contacts:
+            the push has a moment about their line).
+        torque_usage: per direction the largest |τ| / limit over the joints [-] (NaN unless forces exist).
+        worst_joint: per direction the joint of that usage ("" unless forces exist).
+        max_normal_force_N: per direction the largest finger normal force [N] (NaN unless forces exist).
+        reason: per direction why it is not ok ("" when ok).
+    """
+
+    force_N: float
+    directions_W: tuple[tuple[float, float, float], ...]
+    status: tuple[str, ...]
+    torque_usage: tuple[float, ...]
+    worst_joint: tuple[str, ...]
+    max_normal_force_N: tuple[float, ...]
+    reason: tuple[str, ...]
+
+    @property
+    def passed(self) -> bool:
+        """Every direction is ok or, for two contacts, unbalanced by any forces (see the module docstring)."""
+        return all(s in ("ok", "unbalanced") for s in self.status)
+
+    @property
+    def first_failure(self) -> int | None:
+        """Index of the first direction that failed (friction or torque), or None."""
+        for k, s in enumerate(self.status):
+            if s not in ("ok", "unbalanced"):
+                return k
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (docs/results.md, ``margins.disturbance``)."""
+        return {
+            "force_N": self.force_N,
+            "passed": self.passed,
+            "directions_W": [list(d) for d in self.directions_W],
+            "status": list(self.status),
+            "torque_usage": [None if not math.isfinite(u) else u for u in self.torque_usage],
+            "worst_joint": list(self.worst_joint),
+            "max_normal_force_N": [None if not math.isfinite(u) else u for u in self.max_normal_force_N],
+            "reason": list(self.reason),
+        }
+
+
+def check_disturbance(
+    hand: Hand,
+    q: Mapping[str, float],
+    X_WB: ArrayLike,
+    X_WO: ArrayLike,
+    grasp: Grasp,
+    p_TC: ArrayLike,
+    *,
+    fingers: Sequence[str],
+    force_N: float,
+    mu: float,
+    max_normal_force: ArrayLike | None = None,
+    min_normal_force: ArrayLike | None = None,
+    effort_limits: Mapping[str, float] | None = None,
+    directions_W: ArrayLike | None = None,
+) -> DisturbanceCheck:
+    """Check that the grasp resists a push of ``force_N`` [N] through the COM along every direction.
+
+    Args:
+        hand, q, X_WB: the hand, its configuration and base pose (as for
+            :func:`~handplan.robot.torques.hold_torques`).
+        X_WO: (4, 4) pose of the object frame O in W.
+        grasp: contacts and outward normals about the COM, in O, and the object's mass [kg].
+        p_TC: (n, 3) contact points in the tip frames [m].
+        fingers: the finger of each contact.
+        force_N: the push [N] (≥ 0).
+        mu: the planning friction coefficient (the job's μ less the friction margin).
+        max_normal_force: caps (n,) [N], or None; min_normal_force: least normal forces (n,) [N], or None.
+        effort_limits: joint → limit overrides [N·m].
+        directions_W: (k, 3) unit push directions in W (default DISTURBANCE_DIRECTIONS_W).
+
+    Returns:
+        A :class:`DisturbanceCheck`.
+    """
+    R_WO = np.asarray(X_WO, dtype=float)[:3, :3]
+    U = DISTURBANCE_DIRECTIONS_W if directions_W is None else np.asarray(directions_W, dtype=float)
+    weight_W = np.array([0.0, 0.0, -grasp.mass * grasp.gravity])  # the object's weight in W [N]
+    status: list[str] = []
+    usage: list[float] = []
+    worst: list[str] = []
+    fmax: list[float] = []
+    reasons: list[str] = []
+    for u in U:
+        load_W = weight_W + force_N * u  # weight and push together [N]
+        size = float(np.linalg.norm(load_W))
+        if size < LOAD_FLOOR_N:
+            status.append("ok")
+            usage.append(0.0)
+            worst.append("")
+            fmax.append(0.0)
+            reasons.append("")
+            continue
+        loaded = Grasp(grasp.contacts, grasp.normals, mass=size / grasp.gravity, gravity=grasp.gravity)
+        g_O = R_WO.T @ (load_W / size)
+        sol = solve_contact_forces(
+            loaded, g_O, mu, max_normal_force=max_normal_force, min_normal_force=min_normal_force
+        )
+        where = f"a push of {force_N:.3g} N along {np.round(u, 3).tolist()} (W)"
+        if not sol.feasible:
+            unbalanced = sol.solver == "equilibrium check"
+            status.append("unbalanced" if unbalanced else "friction")
+            usage.append(math.nan)
+            worst.append("")
+            fmax.append(math.nan)
+            reasons.append(f"{where}: {sol.reason}")
+            continue
+        f_W = np.asarray(sol.forces) @ R_WO.T
+        tq = hold_torques(hand, q, X_WB, f_W, p_TC, fingers=tuple(fingers), effort_limits=effort_limits)
+        usage.append(tq.max_usage)
+        worst.append(tq.worst_joint)
+        fmax.append(float(np.max(sol.normal_forces)))
+        if tq.within_limits:
+            status.append("ok")
+            reasons.append("")
+        else:
+            j = tq.worst_joint
+            status.append("torque")
+            reasons.append(
+                f"{where}: joint {j!r} needs {abs(tq.torque[j]):.3g} N·m but its limit is {tq.limit[j]:.3g} N·m "
+                f"({tq.usage[j]:.0%} of it)"
+            )
+    return DisturbanceCheck(
+        float(force_N),
+        tuple(tuple(float(x) for x in u) for u in U),  # type: ignore[misc]
+        tuple(status),
+        tuple(usage),
+        tuple(worst),
+        tuple(fmax),
+        tuple(reasons),
+    )
+
