@@ -37,7 +37,7 @@ EXAMPLES = {
 }
 FORCE_TOL_WEIGHTS = 0.05  # steady simulated force within this many object weights of the planned one [-]
 EQUILIBRIUM_TOL_WEIGHTS = 0.02  # Σ steady forces balance the weight within this many weights [-]
-AMPLE_MU = 1.6  # twice the Panda pinch's planned μ = 0.8 (its forces sit on the cone edge)
+AMPLE_MU = 1.6  # twice the Panda pinch's μ = 0.8 (without margins its forces sat on the cone edge)
 SCANT_MU = 0.2  # a quarter of it
 
 
@@ -63,7 +63,7 @@ def normals_W(result: PlanResult) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------------------- hold
 def test_a_held_grasp_passes_hold():
-    result = planned("allegro_box")  # the cube rests on index and middle, μ = 0.8 as planned
+    result = planned("allegro_box")  # on index and middle, the thumb at the least normal force; μ = 0.8
     sim = simulate(result)
     hold = sim.test("hold")
     assert sim.passed and hold.passed and sim.mu == result.mu
@@ -325,23 +325,11 @@ def test_cli_simulate_exit_codes(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------------------------------- examples
-KNOWN_DROPS = {  # the planner's optimum sits on the friction cone's edge; planning margins will fix these
-    "panda": "the pinch's pads are at friction use 1.00: the box slides out",
-    "trifinger": "finger0 idle, the others on the cone edge: the cube turns 8.7°",
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "hand",
-    [
-        pytest.param(h, marks=pytest.mark.xfail(strict=True, reason=KNOWN_DROPS[h]))
-        if h in KNOWN_DROPS
-        else h
-        for h in sorted(EXAMPLES)
-    ],
-)
+@pytest.mark.parametrize("hand", sorted(EXAMPLES))
 def test_every_example_passes_hold_and_the_arm_examples_pass_lift(hand):
+    """With the default planning margins (before them the Panda pinch dropped its box: both pads at friction
+    use 1.00; measured with them: every example within 0.02 mm and 0.03°)."""
     result = planned(EXAMPLES[hand])
     h = load_hand(result.hand)
     tests = ["hold", "lift"] if (not h.floating and h.shared_joints(result.fingers)) else ["hold"]

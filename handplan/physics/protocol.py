@@ -10,7 +10,8 @@ at rest, and runs the tests:
 ``gravity6``
     Gravity along +x, −x, +y, −y, +z, −z of the object frame O, ``duration_s`` each, at the same contacts.
     The feed-forward is re-solved per direction: the least contact forces inside the friction cones that
-    hold the object against that gravity (:func:`handplan.core.friction.solve_contact_forces`), mapped through
+    hold the object against that gravity (:func:`handplan.core.friction.solve_contact_forces`), with the
+    plan's margins (the cones of μ (1 − ``margins.friction``) shifted by ``margins.min_normal_force_N``), mapped through
     Jᵀ with the hand's own gravity torque in that direction (:func:`handplan.robot.torques.hold_torques`). Where
     no such forces exist the plan's forces are commanded and the test says so. Pass: 10 mm and 10° in
     every direction.

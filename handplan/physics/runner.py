@@ -86,11 +86,20 @@ class Case:
         p_O = np.asarray(r.contacts_O, dtype=float) - self.com_O
         n_O = np.asarray(r.normals_O, dtype=float)
         grasp = Grasp(p_O, n_O, mass=float(r.object["mass"]), gravity=self.g)
-        sol = solve_contact_forces(grasp, d_O, self.mu)
+        # the plan's margins (results without them: none): cones narrowed by the friction margin, shifted
+        # by the least normal forces, so that the re-solved squeeze keeps the slack the plan kept
+        margins = r.margins or {}
+        mu_plan = self.mu * (1.0 - float(margins.get("friction", 0.0)))
+        least_by_finger = margins.get("min_normal_force_N") or {}
+        least = np.array([float(least_by_finger.get(f, 0.0)) for f in self.fingers])
+        sol = solve_contact_forces(grasp, d_O, mu_plan, min_normal_force=least if least.any() else None)
         R_WO = self.X_WO[:3, :3]
         if sol.feasible:
             f_W = np.asarray(sol.forces) @ R_WO.T
-            note = "feed-forward: the least forces in the friction cones against this gravity, through Jᵀ"
+            note = (
+                "feed-forward: the least forces in the friction cones (with the plan's margins) against this "
+                "gravity, through Jᵀ"
+            )
         else:
             f_W = self.forces_W
             note = (
