@@ -3,8 +3,9 @@
 Every ok :class:`~handplan.results.PlanResult` must describe forces a real hand can apply: each finger
 pushes (non-negative component along the inward normal), stays inside its Coulomb cone and under its cap,
 and together with the weight they hold the object still (net force and net moment about the COM zero, in
-W where gravity is −z). Only the result's contacts_O, normals_O, com_O, X_WO, forces_W, mu and object
-mass are used.
+W where gravity is −z); and it keeps the margins it states (``margins``: each finger's least normal force,
+friction within μ (1 − friction margin) of the shifted cone). Only the result's contacts_O, normals_O, com_O,
+X_WO, forces_W, mu, margins and object mass are used.
 
 conftest.py runs :func:`check_plan_forces` on every ok result that ``handplan.run.planner.plan`` returns
 while the tests run, so a plan anywhere in the suite that breaks these promises fails its test.
@@ -54,6 +55,19 @@ def force_violations(result) -> list[str]:  # noqa: ANN001
             problems.append(f"{finger} pulls: normal force {a:.4g} N")
         if b > result.mu * max(a, 0.0) * (1.0 + CONE_REL_TOL) + FORCE_ABS_TOL * W:
             problems.append(f"{finger} leaves its cone: ‖f_t‖ = {b:.4g} N > μ f_n = {result.mu * a:.4g} N")
+    margins = getattr(result, "margins", None)
+    if margins:  # the margins it states: μ (1 − m) and each finger's least push, ‖f_t‖ ≤ μ_plan (f_n − f_min)
+        mu_plan = result.mu * (1.0 - float(margins["friction"]))
+        least = margins["min_normal_force_N"]
+        for finger, a, b in zip(result.fingers, fn, ft, strict=True):
+            lo = float(least[finger])
+            if a < lo * (1.0 - CONE_REL_TOL) - FORCE_ABS_TOL * W:
+                problems.append(f"{finger} pushes {a:.4g} N, below its least normal force {lo:.4g} N")
+            if b > mu_plan * max(a - lo, 0.0) * (1.0 + CONE_REL_TOL) + FORCE_ABS_TOL * W:
+                problems.append(
+                    f"{finger} leaves its planning cone: ‖f_t‖ = {b:.4g} N > μ (1 − m)(f_n − f_min) = "
+                    f"{mu_plan * (a - lo):.4g} N"
+                )
     caps = (result.friction or {}).get("max_normal_force_N")
     if caps is not None:
         for finger, a, cap in zip(result.fingers, fn, caps, strict=True):

@@ -206,8 +206,11 @@ def test_dual_newton_agrees_with_clarabel_and_cvxpy() -> None:
     assert tally["feasible"] >= MIN_FEASIBLE_SHARE * tally["drawn"], f"mostly infeasible draws: {tally}"
 
 
-def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
-    """An independent formulation: object-frame forces, cones built from the normals, cvxpy + Clarabel."""
+def _cvxpy_solve(grasp: Grasp, g, mu: float, cap, least=None):
+    """An independent formulation: object-frame forces, cones built from the normals, cvxpy + Clarabel.
+
+    ``least`` (n,) [N]: least normal forces, f_n ≥ f_min and ‖f_t‖ ≤ μ (f_n − f_min).
+    """
     import cvxpy as cp
 
     n, d = grasp.n, grasp.dim
@@ -232,7 +235,8 @@ def _cvxpy_solve(grasp: Grasp, g, mu: float, cap):
     for i in range(n):
         nv = grasp.normals[i]
         fn = -nv @ f[i]
-        cons += [fn >= 0, cp.norm(f[i] + fn * nv) <= mu * fn]
+        lo = 0.0 if least is None else float(least[i]) / W
+        cons += [fn >= lo, cp.norm(f[i] + fn * nv) <= mu * (fn - lo)]
         if cap is not None:
             cons.append(fn <= cap / W)
     prob = cp.Problem(cp.Minimize(cp.sum_squares(f)), cons)
@@ -658,3 +662,77 @@ def test_a_feasible_answer_balances_the_weight_even_when_clarabel_says_solved(se
         assert np.linalg.norm(moment) <= 1e-6 * grasp.weight * np.abs(grasp.contacts).max()
     else:
         assert sol.reason
+
+
+# ------------------------------------------------------------------------------------------ least normal forces
+
+
+@pytest.mark.parametrize("solver", ["auto", "clarabel"])
+def test_least_normal_force_pinch_has_the_closed_form(solver: str) -> None:
+    """Antipodal pinch, gravity along the pads: each pad's friction is at most μ (f_n − f_min), so the least
+    forces are f_n = f_min + m g/(2μ) each, feasible exactly while that is below the cap."""
+    a, m, mu, least = 0.04, 0.5, 0.5, 0.7
+    grasp = Grasp([[a, 0, 0], [-a, 0, 0]], [[1, 0, 0], [-1, 0, 0]], mass=m)
+    W = grasp.weight
+    need = least + W / (2 * mu)
+    sol = solve_contact_forces(grasp, [0, 0, -1], mu, min_normal_force=least, solver=solver)
+    assert sol.feasible
+    np.testing.assert_allclose(sol.normal_forces, [need, need], rtol=1e-7)
+    np.testing.assert_allclose(sol.forces[:, 2], [W / 2, W / 2], rtol=1e-7)  # friction carries the weight
+    ok = solve_contact_forces(grasp, [0, 0, -1], mu, need * 1.01, min_normal_force=least, solver=solver)
+    assert ok.feasible
+    bad = solve_contact_forces(grasp, [0, 0, -1], mu, need * 0.99, min_normal_force=least, solver=solver)
+    assert not bad.feasible and "min_normal_force 0.7 N" in bad.reason, bad.reason
+    without = solve_contact_forces(grasp, [0, 0, -1], mu, need * 0.99, solver=solver)
+    assert without.feasible  # the cap alone admits forces: the least force is what makes it infeasible
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_least_normal_forces_agree_with_cvxpy(seed: int) -> None:
+    """Shifted cones against an independent cvxpy formulation of f_n ≥ f_min, ‖f_t‖ ≤ μ (f_n − f_min)."""
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(3, 6))
+    grasp = random_grasp(seed, n)
+    mu = float(rng.uniform(0.3, 1.2))
+    least = rng.uniform(0.0, 0.5, size=n) * grasp.weight
+    least[0] = 0.0  # one idle finger allowed
+    g = rng.normal(size=3)
+    g /= np.linalg.norm(g)
+    ours = solve_contact_forces(grasp, g, mu, min_normal_force=least)
+    cvx = _cvxpy_solve(grasp, g, mu, None, least)
+    assert ours.feasible == (cvx is not None)
+    if not ours.feasible:
+        return
+    W = grasp.weight
+    f = ours.forces
+    assert np.linalg.norm(equilibrium_residual(grasp, g, f)) <= 1e-8 * W
+    fn = -np.einsum("ij,ij->i", f, grasp.normals)
+    ft = np.linalg.norm(f + fn[:, None] * grasp.normals, axis=1)
+    assert (fn >= least - 1e-9 * W).all(), (fn, least)
+    assert (ft <= mu * (fn - least) + 1e-9 * W).all()
+    np.testing.assert_allclose(f, cvx, atol=3e-4 * W)
+    assert ours.cost <= float((cvx**2).sum()) * (1 + 1e-7) + 1e-12 * W**2
+
+
+def test_least_normal_force_search_beats_every_sampled_attitude() -> None:
+    """The attitude search with shifted cones: no direction of a dense Fibonacci grid is cheaper, and its
+    forces push at least f_min everywhere (before, the optimum left the thumb idle: f_n = 0)."""
+    grasp = Grasp(
+        [[0.03, 0.0, 0.0], [-0.03, 0.015, 0.0], [-0.03, -0.015, 0.0]],
+        [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+        mass=0.2,
+    )
+    least = 0.1 * grasp.weight
+    bare = optimal_attitude_friction(grasp, 0.64)
+    assert bare.friction.normal_forces.min() < 1e-9  # the idle thumb of the unmargined optimum
+    att = optimal_attitude_friction(grasp, 0.64, min_normal_force=least)
+    fn = att.friction.normal_forces
+    assert (fn >= least * (1 - 1e-9)).all(), fn
+    assert att.cost >= bare.cost
+    k = 800
+    i = np.arange(k) + 0.5
+    z = 1 - 2 * i / k
+    phi = np.pi * (1 + 5**0.5) * i
+    G = np.stack([np.sqrt(1 - z**2) * np.cos(phi), np.sqrt(1 - z**2) * np.sin(phi), z], axis=1)
+    costs = [solve_contact_forces(grasp, g, 0.64, min_normal_force=least).cost for g in G]
+    assert att.cost <= min(costs) * (1 + 1e-9)

@@ -99,3 +99,39 @@ def test_missing_key_and_malformed_yaml(tmp_path):
         load_job(tmp_path / "nope.yaml")
     with pytest.raises(JobError, match="must be a mapping"):
         job_from_dict([1, 2, 3])
+
+
+def test_margins_parse_and_round_trip():
+    job = job_from_dict(
+        load_yaml(GOOD)
+        | {"margins": {"friction": 0.3, "min_normal_force": 0.25, "idle_fingers": ["index"], "disturbance": 1}}
+    )
+    o = job.options
+    assert (o.friction_margin, o.min_normal_force, o.idle_fingers, o.disturbance_weights) == (0.3, 0.25, ("index",), 1.0)
+    assert job_from_dict(job.to_dict()) == job
+    default = job_from_dict(load_yaml(GOOD))
+    assert "margins" not in default.to_dict()  # the defaults are not written out
+    assert (default.options.friction_margin, default.options.disturbance_weights) == (0.2, 0.5)
+    assert default.options.min_normal_force is None  # resolved at plan time: 0.1 m g
+
+
+@pytest.mark.parametrize(
+    ("margins", "needle"),
+    [
+        ({"frictoin": 0.2}, "margins must be a mapping with keys ['disturbance', 'friction', 'idle_fingers', "),
+        ({"friction": 1.0}, "margins.friction must be below 1"),
+        ({"friction": -0.1}, "margins.friction must be ≥ 0, got -0.1"),
+        ({"friction": "wide"}, "margins.friction must be a number, got 'wide'"),
+        ({"min_normal_force": -1}, "margins.min_normal_force must be ≥ 0, got -1"),
+        ({"min_normal_force": math.inf}, "margins.min_normal_force must be finite"),
+        ({"disturbance": -2}, "margins.disturbance must be ≥ 0, got -2"),
+        ({"idle_fingers": "thumb"}, "margins.idle_fingers must be a list of finger names, got 'thumb'"),
+        ({"idle_fingers": ["ring"]}, "margins.idle_fingers names ['ring'], which the job's contacts do not"),
+        ({"idle_fingers": ["thumb", "thumb"]}, "margins.idle_fingers names a finger twice"),
+        ([0.2], "margins must be a mapping"),
+    ],
+)
+def test_bad_margins_raise_job_error_naming_the_value(margins, needle):
+    with pytest.raises(JobError) as e:
+        job_from_dict(load_yaml(GOOD) | {"margins": margins})
+    assert needle in str(e.value), str(e.value)

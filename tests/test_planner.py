@@ -484,3 +484,125 @@ def test_object_position_is_honoured_by_a_fixed_base_hand():
         options=PlanOptions(object_position=(0.0, 0.0, 2.0), ik_restarts=1),
     )
     assert far.status == "ik_failed"
+
+
+# ------------------------------------------------------------------------------------------- margins
+def _forces_in_O(result: PlanResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Normal force, tangential magnitude [N] per finger, from forces_W and normals_O (no handplan code)."""
+    fn, ft = normal_and_tangential_W(result)
+    return fn, ft, np.asarray(result.forces_W)
+
+
+@pytest.mark.parametrize("job_file", sorted(HAND_JOBS.values()))
+def test_every_example_plan_honours_its_default_margins(job_file):
+    """Every finger pushes ≥ 0.1 m g (before: the thumb of the Allegro cube and finger0 of TriFinger at 0 N),
+    friction within μ (1 − 0.2) of the shifted cone (before: the Panda's pads at friction use 1.00), in
+    equilibrium; the push of 0.5 m g along every direction is resisted within the torque limits."""
+    result = plan_job(load_job(JOBS / job_file))
+    assert result.ok, result.reason
+    W = 9.81 * float(result.object["mass"])
+    m = result.margins
+    assert m["friction"] == 0.2 and m["mu_plan"] == pytest.approx(result.mu * 0.8)
+    assert m["disturbance_N"] == pytest.approx(0.5 * W, rel=1e-3)
+    fn, ft, _ = _forces_in_O(result)
+    f_min = 0.1 * W
+    assert set(m["min_normal_force_N"]) == set(result.fingers)
+    assert all(v == pytest.approx(f_min, rel=1e-3) for v in m["min_normal_force_N"].values())
+    assert (fn >= f_min * (1 - 1e-6)).all(), fn
+    assert (ft <= 0.8 * result.mu * fn + 1e-9 * W).all(), (ft, fn)  # the stated friction margin
+    assert (ft <= 0.8 * result.mu * (fn - f_min) + 1e-9 * W).all()  # and the shifted cone
+    force, moment = equilibrium_residual_W(result)
+    assert np.linalg.norm(force) < 1e-6 * W and np.linalg.norm(moment) < 1e-6 * W * 0.1
+    push = m["disturbance"]
+    assert push["passed"] and len(push["directions_W"]) == 14
+    u = np.asarray(push["directions_W"])
+    np.testing.assert_allclose(np.linalg.norm(u, axis=1), 1.0)
+    assert {tuple(r) for r in np.round(u[:6])} == {(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)}
+    assert m["unmargined_cost_N2"] <= result.cost  # margins cost force, never save it
+
+
+def test_idle_fingers_and_margins_off_give_the_unmargined_optimum():
+    """margins off: the cube rests on index and middle, the thumb idle (f_n = 0), cost W²/2 at μ = 0.8."""
+    off = {"friction": 0, "min_normal_force": 0, "disturbance": 0}
+    W = 9.81 * BOX["mass"]
+    r = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(**_margin_options(off)))
+    assert r.ok, r.reason
+    fn, _, _ = _forces_in_O(r)
+    np.testing.assert_allclose(fn, [0.0, W / 2, W / 2], atol=1e-6 * W)
+    idle = plan(
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(idle_fingers=("thumb",), min_normal_force=0.5),
+    )
+    assert idle.ok, idle.reason
+    fn, _, _ = _forces_in_O(idle)
+    assert idle.margins["min_normal_force_N"] == {"thumb": 0.0, "index": 0.5, "middle": 0.5}
+    assert fn[1] >= 0.5 * (1 - 1e-6) and fn[2] >= 0.5 * (1 - 1e-6)  # index and middle carry the weight
+    assert fn[0] < 1e-6 * W  # the thumb the job allows to idle does
+
+
+def _margin_options(m: dict) -> dict:
+    keys = {"friction": "friction_margin", "min_normal_force": "min_normal_force", "disturbance": "disturbance_weights"}
+    return {keys[k]: v for k, v in m.items()}
+
+
+def test_a_plan_that_cannot_meet_its_least_normal_force_is_not_ok_naming_it():
+    """A cap of 1.05 N holds the cube on index and middle (0.98 N each, thumb idle); a least normal force of
+    0.3 N at the thumb must be balanced by index and middle beyond their cap at every attitude."""
+    ok = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=1.05, min_normal_force=0.0))
+    assert ok.ok, ok.reason
+    r = plan(
+        "allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=1.05, min_normal_force=0.3)
+    )
+    assert r.status == "friction_infeasible", r.reason
+    assert "least normal force (margins.min_normal_force = 0.3 N) cannot be met" in r.reason, r.reason
+    above = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=0.2, min_normal_force=0.3))
+    assert above.status == "friction_infeasible" and "margins.min_normal_force" in above.reason
+
+
+def test_a_plan_that_cannot_meet_its_friction_margin_is_not_ok_naming_it():
+    """The Panda pinch (two pads, μ = 0.8) under a cap: the box needs friction; at μ it fits under the cap,
+    at μ (1 − 0.5) = 0.4 the pads would have to squeeze beyond it."""
+    job = load_job(JOBS / "panda_pinch.yaml")
+    d = job.to_dict()
+    W = 9.81 * 0.3
+    cap = 1.1 * W / (2 * 0.8)  # 10 % above the pure pinch's need at μ = 0.8
+    base = d | {"max_normal_force": cap, "margins": {"friction": 0, "min_normal_force": 0, "disturbance": 0}}
+    from handplan.run.jobs import job_from_dict
+
+    assert plan_job(job_from_dict(base)).ok
+    r = plan_job(job_from_dict(base | {"margins": {"friction": 0.5, "min_normal_force": 0, "disturbance": 0}}))
+    assert r.status == "friction_infeasible", r.reason
+    assert "the friction margin (margins.friction = 0.5) cannot be met" in r.reason, r.reason
+
+
+def test_a_push_the_torque_limits_cannot_resist_is_not_ok_naming_the_disturbance_margin():
+    """The Allegro cube with joint limits cut to 0.3 N·m: it holds its weight (ok with the push off), but a
+    push of 3 m g needs more of some joint than its limit; the check uses Pinocchio's Jacobians at q."""
+    from handplan.robot.hands import load_hand
+
+    hand = load_hand("allegro_right")
+    limits = dict.fromkeys(hand.joint_names, 0.3)
+    held = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(effort_limits=limits, disturbance_weights=0.0))
+    assert held.ok, held.reason
+    r = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(effort_limits=limits, disturbance_weights=3.0))
+    assert r.status == "torque_exceeded", r.reason
+    assert r.reason.startswith("disturbance margin (margins.disturbance = 3 m g): a push of 5.89 N along"), r.reason
+    push = r.margins["disturbance"]
+    assert not push["passed"] and "torque" in push["status"]
+    k = push["status"].index("torque")
+    assert push["torque_usage"][k] > 1.0
+
+
+def test_a_result_from_before_the_margins_still_reads():
+    """result.json files written before margins existed read back with margins None."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8)
+    d = json.loads(result.to_json())
+    assert d["margins"]["mu_plan"] == pytest.approx(0.64)
+    del d["margins"]
+    back = PlanResult.from_dict(d)
+    assert back.margins is None and back.ok and back.forces_W == result.forces_W
+    again = PlanResult.from_dict(json.loads(result.to_json()))
+    assert again.margins == json.loads(json.dumps(result.margins))

@@ -48,6 +48,18 @@ def planned(job: str) -> PlanResult:
     return result
 
 
+@functools.cache
+def pure_pinch() -> PlanResult:
+    """The Panda pinch with gravity along the pads, friction carrying the whole weight: planned without the
+    least normal force (with it the optimum leans the box on one pad, which then holds it with no friction)."""
+    from handplan.run.jobs import job_from_dict
+
+    job = load_job(JOBS / "panda_pinch.yaml")
+    result = plan_job(job_from_dict(job.to_dict() | {"margins": {"min_normal_force": 0}}, base_dir=job.base_dir))
+    assert result.ok, result.reason
+    return result
+
+
 def weight(result: PlanResult) -> float:
     return float(result.object["mass"]) * DEFAULT_GRAVITY
 
@@ -84,7 +96,7 @@ def test_friction_far_below_the_plans_need_drops_the_object():
 
 def test_a_plan_whose_fingers_would_pull_fails():
     """The Panda's forces with their normal parts reversed: the pads pull (no adhesion), with the torques."""
-    result = planned("panda_pinch")
+    result = pure_pinch()
     hand = load_hand(result.hand)
     n_W = normals_W(result)
     f_push = np.asarray(result.forces_W)
