@@ -104,10 +104,22 @@ def test_missing_key_and_malformed_yaml(tmp_path):
 def test_margins_parse_and_round_trip():
     job = job_from_dict(
         load_yaml(GOOD)
-        | {"margins": {"friction": 0.3, "min_normal_force": 0.25, "idle_fingers": ["index"], "disturbance": 1}}
+        | {
+            "margins": {
+                "friction": 0.3,
+                "min_normal_force": 0.25,
+                "idle_fingers": ["index"],
+                "disturbance": 1,
+            }
+        }
     )
     o = job.options
-    assert (o.friction_margin, o.min_normal_force, o.idle_fingers, o.disturbance_weights) == (0.3, 0.25, ("index",), 1.0)
+    assert (o.friction_margin, o.min_normal_force, o.idle_fingers, o.disturbance_weights) == (
+        0.3,
+        0.25,
+        ("index",),
+        1.0,
+    )
     assert job_from_dict(job.to_dict()) == job
     default = job_from_dict(load_yaml(GOOD))
     assert "margins" not in default.to_dict()  # the defaults are not written out
@@ -118,7 +130,10 @@ def test_margins_parse_and_round_trip():
 @pytest.mark.parametrize(
     ("margins", "needle"),
     [
-        ({"frictoin": 0.2}, "margins must be a mapping with keys ['disturbance', 'friction', 'idle_fingers', "),
+        (
+            {"frictoin": 0.2},
+            "margins must be a mapping with keys ['disturbance', 'friction', 'idle_fingers', ",
+        ),
         ({"friction": 1.0}, "margins.friction must be below 1"),
         ({"friction": -0.1}, "margins.friction must be ≥ 0, got -0.1"),
         ({"friction": "wide"}, "margins.friction must be a number, got 'wide'"),

@@ -517,7 +517,14 @@ def test_every_example_plan_honours_its_default_margins(job_file):
     assert push["passed"] and len(push["directions_W"]) == 14
     u = np.asarray(push["directions_W"])
     np.testing.assert_allclose(np.linalg.norm(u, axis=1), 1.0)
-    assert {tuple(r) for r in np.round(u[:6])} == {(1, 0, 0), (0, 1, 0), (0, 0, 1), (-1, 0, 0), (0, -1, 0), (0, 0, -1)}
+    assert {tuple(r) for r in np.round(u[:6])} == {
+        (1, 0, 0),
+        (0, 1, 0),
+        (0, 0, 1),
+        (-1, 0, 0),
+        (0, -1, 0),
+        (0, 0, -1),
+    }
     assert m["unmargined_cost_N2"] <= result.cost  # margins cost force, never save it
 
 
@@ -544,21 +551,41 @@ def test_idle_fingers_and_margins_off_give_the_unmargined_optimum():
 
 
 def _margin_options(m: dict) -> dict:
-    keys = {"friction": "friction_margin", "min_normal_force": "min_normal_force", "disturbance": "disturbance_weights"}
+    keys = {
+        "friction": "friction_margin",
+        "min_normal_force": "min_normal_force",
+        "disturbance": "disturbance_weights",
+    }
     return {keys[k]: v for k, v in m.items()}
 
 
 def test_a_plan_that_cannot_meet_its_least_normal_force_is_not_ok_naming_it():
     """A cap of 1.05 N holds the cube on index and middle (0.98 N each, thumb idle); a least normal force of
     0.3 N at the thumb must be balanced by index and middle beyond their cap at every attitude."""
-    ok = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=1.05, min_normal_force=0.0))
+    ok = plan(
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.0),
+    )
     assert ok.ok, ok.reason
     r = plan(
-        "allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=1.05, min_normal_force=0.3)
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.3),
     )
     assert r.status == "friction_infeasible", r.reason
     assert "least normal force (margins.min_normal_force = 0.3 N) cannot be met" in r.reason, r.reason
-    above = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(max_normal_force=0.2, min_normal_force=0.3))
+    above = plan(
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(max_normal_force=0.2, min_normal_force=0.3),
+    )
     assert above.status == "friction_infeasible" and "margins.min_normal_force" in above.reason
 
 
@@ -573,7 +600,9 @@ def test_a_plan_that_cannot_meet_its_friction_margin_is_not_ok_naming_it():
     from handplan.run.jobs import job_from_dict
 
     assert plan_job(job_from_dict(base)).ok
-    r = plan_job(job_from_dict(base | {"margins": {"friction": 0.5, "min_normal_force": 0, "disturbance": 0}}))
+    r = plan_job(
+        job_from_dict(base | {"margins": {"friction": 0.5, "min_normal_force": 0, "disturbance": 0}})
+    )
     assert r.status == "friction_infeasible", r.reason
     assert "the friction margin (margins.friction = 0.5) cannot be met" in r.reason, r.reason
 
@@ -585,11 +614,25 @@ def test_a_push_the_torque_limits_cannot_resist_is_not_ok_naming_the_disturbance
 
     hand = load_hand("allegro_right")
     limits = dict.fromkeys(hand.joint_names, 0.3)
-    held = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(effort_limits=limits, disturbance_weights=0.0))
+    held = plan(
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(effort_limits=limits, disturbance_weights=0.0),
+    )
     assert held.ok, held.reason
-    r = plan("allegro_right", BOX, ALLEGRO_CONTACTS, 0.8, options=PlanOptions(effort_limits=limits, disturbance_weights=3.0))
+    r = plan(
+        "allegro_right",
+        BOX,
+        ALLEGRO_CONTACTS,
+        0.8,
+        options=PlanOptions(effort_limits=limits, disturbance_weights=3.0),
+    )
     assert r.status == "torque_exceeded", r.reason
-    assert r.reason.startswith("disturbance margin (margins.disturbance = 3 m g): a push of 5.89 N along"), r.reason
+    assert r.reason.startswith("disturbance margin (margins.disturbance = 3 m g): a push of 5.89 N along"), (
+        r.reason
+    )
     push = r.margins["disturbance"]
     assert not push["passed"] and "torque" in push["status"]
     k = push["status"].index("torque")

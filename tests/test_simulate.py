@@ -55,7 +55,9 @@ def pure_pinch() -> PlanResult:
     from handplan.run.jobs import job_from_dict
 
     job = load_job(JOBS / "panda_pinch.yaml")
-    result = plan_job(job_from_dict(job.to_dict() | {"margins": {"min_normal_force": 0}}, base_dir=job.base_dir))
+    result = plan_job(
+        job_from_dict(job.to_dict() | {"margins": {"min_normal_force": 0}}, base_dir=job.base_dir)
+    )
     assert result.ok, result.reason
     return result
 
@@ -120,10 +122,14 @@ def test_a_plan_whose_fingers_would_pull_fails():
     assert np.allclose(pulled.steady_forces_W, 0.0)  # the pads let go: nothing touches at the end
 
 
-@pytest.mark.parametrize("job, mu", [("allegro_box", None), ("panda_pinch", AMPLE_MU)])
+@pytest.mark.parametrize("job, mu", [("allegro_box", None), ("pure_pinch", AMPLE_MU)])
 def test_steady_contact_forces_agree_with_the_planned_forces(job, mu):
-    """Within 5 % of the object's weight per finger (measured: ≤ 1.5 %), and in equilibrium with it."""
-    result = planned(job)
+    """Within 5 % of the object's weight per finger (measured: ≤ 1.5 %), and in equilibrium with it.
+
+    The pinch is the pure one (gravity along the pads): the default plan leans the box on one pad, where
+    the two pads' share of the friction is statically indeterminate (measured: 9 % of the weight apart).
+    """
+    result = pure_pinch() if job == "pure_pinch" else planned(job)
     hold = simulate(result, mu=mu).test("hold")
     assert hold.passed
     steady = np.asarray(hold.steady_forces_W)  # (n, 3) [N]

@@ -116,15 +116,17 @@ def check_disturbance(
     """Check that the grasp resists a push of ``force_N`` [N] through the COM along every direction.
 
     Args:
-        hand, q, X_WB: the hand, its configuration and base pose (as for
-            :func:`~handplan.robot.torques.hold_torques`).
+        hand: the hand.
+        q: its configuration, joint → position [rad or m].
+        X_WB: (4, 4) pose of its base in W (as for :func:`~handplan.robot.torques.hold_torques`).
         X_WO: (4, 4) pose of the object frame O in W.
         grasp: contacts and outward normals about the COM, in O, and the object's mass [kg].
         p_TC: (n, 3) contact points in the tip frames [m].
         fingers: the finger of each contact.
         force_N: the push [N] (≥ 0).
         mu: the planning friction coefficient (the job's μ less the friction margin).
-        max_normal_force: caps (n,) [N], or None; min_normal_force: least normal forces (n,) [N], or None.
+        max_normal_force: caps (n,) [N], or None.
+        min_normal_force: least normal forces (n,) [N], or None.
         effort_limits: joint → limit overrides [N·m].
         directions_W: (k, 3) unit push directions in W (default DISTURBANCE_DIRECTIONS_W).
 
@@ -187,4 +189,3 @@ def check_disturbance(
         tuple(fmax),
         tuple(reasons),
     )
-

@@ -77,7 +77,7 @@ JOB_KEYS = {
 }
 IK_KEYS = {"restarts", "seed", "collision"}
 MARGIN_KEYS = {
-    "friction": f"fraction of μ left unused: μ_plan = μ (1 − friction), in [0, 1) (default {DEFAULT_FRICTION_MARGIN:g})",
+    "friction": f"fraction of μ unused: μ_plan = μ (1 − friction), in [0, 1) (default {DEFAULT_FRICTION_MARGIN:g})",
     "min_normal_force": f"least normal force of each finger [N] ≥ 0 (default {DEFAULT_MIN_NORMAL_WEIGHTS:g} m g)",
     "idle_fingers": "fingers allowed to carry no force (default none)",
     "disturbance": f"push resisted in any direction, in units of m g, ≥ 0 (default {DEFAULT_DISTURBANCE_WEIGHTS:g})",
@@ -146,7 +146,10 @@ class PlanOptions:
             raise JobError(
                 f"margins.friction must be a number in [0, 1) (μ_plan = μ (1 − friction)), got {fm!r}"
             )
-        for key, v in (("min_normal_force", self.min_normal_force), ("disturbance", self.disturbance_weights)):
+        for key, v in (
+            ("min_normal_force", self.min_normal_force),
+            ("disturbance", self.disturbance_weights),
+        ):
             if v is None and key == "min_normal_force":
                 continue
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v < 0.0:

@@ -64,7 +64,9 @@ class Margins:
             )
         lo = self.least
         if lo is not None:
-            parts.append(f"least normal force {float(lo.max()):.3g} N at every finger (margins.min_normal_force)")
+            parts.append(
+                f"least normal force {float(lo.max()):.3g} N at every finger (margins.min_normal_force)"
+            )
         return " and ".join(parts)
 
     def blame(self, grasp: Grasp, caps: np.ndarray | None) -> str:
@@ -105,7 +107,9 @@ class Margins:
 def resolve_margins(options: PlanOptions, mu: float, fingers: tuple[str, ...], weight_N: float) -> Margins:
     """The margins of ``options`` for these fingers, μ and object weight m g [N]."""
     f_min = (
-        DEFAULT_MIN_NORMAL_WEIGHTS * weight_N if options.min_normal_force is None else options.min_normal_force
+        DEFAULT_MIN_NORMAL_WEIGHTS * weight_N
+        if options.min_normal_force is None
+        else options.min_normal_force
     )
     return Margins(
         friction_margin=float(options.friction_margin),

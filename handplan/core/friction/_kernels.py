@@ -556,7 +556,9 @@ def physical(R, A3, nrm, x, g, weight, mu, length, f, fn, ft, use):  # noqa: ANN
 
 
 @_jit
-def solve_batch(A3, Minv, y, rank_deficient, G, mu, caps, has_caps, lo, parent, prm, cost, lam, status, iters):  # noqa: ANN001, ANN201
+def solve_batch(
+    A3, Minv, y, rank_deficient, G, mu, caps, has_caps, lo, parent, prm, cost, lam, status, iters
+):  # noqa: ANN001, ANN201
     """Solve B problems of one grasp at gravity directions G (B, d), warm-starting from earlier solutions.
 
     parent[k] < k is the index of a direction near G[k] solved before it (−1: cold start); its dual λ is
@@ -679,7 +681,9 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
         warm = it > 1
         st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, np.empty(0), lam, warm, prm, x, lam_t)
         if st == FAILED and warm:
-            st, code, nit = newton(A3p, Minv, b, mu, np.empty(0), False, np.empty(0), lam, False, prm, x, lam_t)
+            st, code, nit = newton(
+                A3p, Minv, b, mu, np.empty(0), False, np.empty(0), lam, False, prm, x, lam_t
+            )
         if st != OPTIMAL:
             if it == 1:
                 status = st

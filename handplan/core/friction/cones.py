@@ -141,7 +141,9 @@ def check_least(min_normal_force: Any, n: int, caps: Array | None = None) -> Arr
     bad = ~(np.isfinite(lo) & (lo >= 0.0))
     if bad.any():
         i = int(np.argmax(bad))
-        raise GraspError(f"min_normal_force[{i}] is {lo[i]!r}; every least normal force must be finite and ≥ 0 [N]")
+        raise GraspError(
+            f"min_normal_force[{i}] is {lo[i]!r}; every least normal force must be finite and ≥ 0 [N]"
+        )
     if caps is not None and np.any(lo >= caps):
         i = int(np.argmax(lo >= caps))
         raise GraspError(
