@@ -186,8 +186,13 @@ def test_random_reachable_sphere_grasps_never_penetrate():
     """
     grasps = sphere_grasps(80, seed=2)
     ok = 0
+    # This test is about IK. The disturbance margin (a push of 0.5 m g) rejects 49 of these 80 grasps: a
+    # sideways push tilts the load 27° and no forces in their cones resist it (0.25 m g: 25; 0.1 m g: 1).
+    no_push = PlanOptions(disturbance_weights=0.0)
     for R, contacts in grasps:
-        result = plan("allegro_right", {"shape": "sphere", "size": R, "mass": 0.1}, contacts, mu=0.8)
+        result = plan(
+            "allegro_right", {"shape": "sphere", "size": R, "mass": 0.1}, contacts, mu=0.8, options=no_push
+        )
         if not result.ok:
             continue
         ok += 1

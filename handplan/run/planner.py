@@ -187,7 +187,7 @@ def plan(
             status=FRICTION_INFEASIBLE,
             reason=(
                 f"the least normal force (margins.min_normal_force = {float(least.max()):.3g} N) is not below "
-                f"max_normal_force = {options.max_normal_force:.3g} N: no force meets both"
+                f"the cap (max_normal_force {options.max_normal_force:.4g} N): no force meets both"
             ),
             timing_s={"attitude": time.perf_counter() - t0},
             **base,
