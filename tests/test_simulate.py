@@ -37,13 +37,27 @@ EXAMPLES = {
 }
 FORCE_TOL_WEIGHTS = 0.05  # steady simulated force within this many object weights of the planned one [-]
 EQUILIBRIUM_TOL_WEIGHTS = 0.02  # Σ steady forces balance the weight within this many weights [-]
-AMPLE_MU = 1.6  # twice the Panda pinch's planned μ = 0.8 (its forces sit on the cone edge)
+AMPLE_MU = 1.6  # twice the Panda pinch's μ = 0.8 (without margins its forces sat on the cone edge)
 SCANT_MU = 0.2  # a quarter of it
 
 
 @functools.cache
 def planned(job: str) -> PlanResult:
     result = plan_job(load_job(JOBS / f"{job}.yaml"))
+    assert result.ok, result.reason
+    return result
+
+
+@functools.cache
+def pure_pinch() -> PlanResult:
+    """The Panda pinch with gravity along the pads, friction carrying the whole weight: planned without the
+    least normal force (with it the optimum leans the box on one pad, which then holds it with no friction)."""
+    from handplan.run.jobs import job_from_dict
+
+    job = load_job(JOBS / "panda_pinch.yaml")
+    result = plan_job(
+        job_from_dict(job.to_dict() | {"margins": {"min_normal_force": 0}}, base_dir=job.base_dir)
+    )
     assert result.ok, result.reason
     return result
 
@@ -63,7 +77,7 @@ def normals_W(result: PlanResult) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------------------- hold
 def test_a_held_grasp_passes_hold():
-    result = planned("allegro_box")  # the cube rests on index and middle, μ = 0.8 as planned
+    result = planned("allegro_box")  # on index and middle, the thumb at the least normal force; μ = 0.8
     sim = simulate(result)
     hold = sim.test("hold")
     assert sim.passed and hold.passed and sim.mu == result.mu
@@ -84,7 +98,7 @@ def test_friction_far_below_the_plans_need_drops_the_object():
 
 def test_a_plan_whose_fingers_would_pull_fails():
     """The Panda's forces with their normal parts reversed: the pads pull (no adhesion), with the torques."""
-    result = planned("panda_pinch")
+    result = pure_pinch()
     hand = load_hand(result.hand)
     n_W = normals_W(result)
     f_push = np.asarray(result.forces_W)
@@ -108,10 +122,14 @@ def test_a_plan_whose_fingers_would_pull_fails():
     assert np.allclose(pulled.steady_forces_W, 0.0)  # the pads let go: nothing touches at the end
 
 
-@pytest.mark.parametrize("job, mu", [("allegro_box", None), ("panda_pinch", AMPLE_MU)])
+@pytest.mark.parametrize("job, mu", [("allegro_box", None), ("pure_pinch", AMPLE_MU)])
 def test_steady_contact_forces_agree_with_the_planned_forces(job, mu):
-    """Within 5 % of the object's weight per finger (measured: ≤ 1.5 %), and in equilibrium with it."""
-    result = planned(job)
+    """Within 5 % of the object's weight per finger (measured: ≤ 1.5 %), and in equilibrium with it.
+
+    The pinch is the pure one (gravity along the pads): the default plan leans the box on one pad, where
+    the two pads' share of the friction is statically indeterminate (measured: 9 % of the weight apart).
+    """
+    result = pure_pinch() if job == "pure_pinch" else planned(job)
     hold = simulate(result, mu=mu).test("hold")
     assert hold.passed
     steady = np.asarray(hold.steady_forces_W)  # (n, 3) [N]
@@ -325,22 +343,11 @@ def test_cli_simulate_exit_codes(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------------------------------- examples
-KNOWN_DROPS = {  # the planner's optimum sits on the friction cone's edge; planning margins will fix these
-    "panda": "the pinch's pads are at friction use 1.00: the box slides out",
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "hand",
-    [
-        pytest.param(h, marks=pytest.mark.xfail(strict=True, reason=KNOWN_DROPS[h]))
-        if h in KNOWN_DROPS
-        else h
-        for h in sorted(EXAMPLES)
-    ],
-)
+@pytest.mark.parametrize("hand", sorted(EXAMPLES))
 def test_every_example_passes_hold_and_the_arm_examples_pass_lift(hand):
+    """With the default planning margins (before them the Panda pinch dropped its box: both pads at friction
+    use 1.00; measured with them: every example within 0.02 mm and 0.03°)."""
     result = planned(EXAMPLES[hand])
     h = load_hand(result.hand)
     tests = ["hold", "lift"] if (not h.floating and h.shared_joints(result.fingers)) else ["hold"]
