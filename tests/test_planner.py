@@ -33,6 +33,9 @@ HAND_JOBS = {
 }
 BOX = {"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}
 ALLEGRO_CONTACTS = {"thumb": [0.03, 0.0, 0.0], "index": [-0.03, 0.015, 0.0], "middle": [-0.03, -0.015, 0.0]}
+NO_MARGINS = PlanOptions(
+    friction_margin=0.0, min_normal_force=0.0, disturbance_weights=0.0
+)  # the bare optimum
 
 
 def test_every_registered_hand_has_an_example_job():
@@ -289,8 +292,9 @@ def test_frictionless_plan_uses_the_theorem():
 
 def test_frictionless_plan_rests_the_cube_on_two_fingers():
     """friction 0: forces along ±x only, so gravity along ±x; on index and middle (W/2 each, cost W²/2)
-    beats on the thumb alone (W, cost W²). Normal forces only, none pulling."""
-    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.0)
+    beats on the thumb alone (W, cost W²). Normal forces only, none pulling. Without margins: this is the
+    unmargined optimum (with them the thumb squeezes, and no sideways push is resisted: the next test)."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.0, options=NO_MARGINS)
     W = 9.81 * BOX["mass"]
     assert result.status == "ok", result.reason
     assert result.mu == 0.0 and result.mu_assumed is False
@@ -299,6 +303,19 @@ def test_frictionless_plan_rests_the_cube_on_two_fingers():
     np.testing.assert_allclose(fn, [0.0, W / 2, W / 2], atol=1e-6 * W)
     np.testing.assert_allclose(ft, 0.0, atol=1e-9 * W)
     assert result.cost == pytest.approx(W**2 / 2, rel=1e-9)
+
+
+def test_a_frictionless_grasp_resists_no_sideways_push_and_is_not_ok_naming_the_disturbance_margin():
+    """Normals along ±x only and μ = 0: no force has a component along y or z, so a push of 0.5 m g along
+    +x of W tilts the load out of reach (the object's x axis is W's z)."""
+    result = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.0)
+    assert result.status == "friction_infeasible"
+    assert result.reason.startswith("disturbance margin (margins.disturbance = 0.5 m g)"), result.reason
+    assert "frictionless" in result.reason
+    held = plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.0, options=PlanOptions(disturbance_weights=0.0))
+    assert held.ok, held.reason  # the weight alone: the least normal force at the thumb, index and middle
+    fn, _ = normal_and_tangential_W(held)
+    assert fn[0] >= 0.1 * 9.81 * BOX["mass"] * (1 - 1e-6)
 
 
 def test_frictionless_cube_squeezed_off_its_axis_is_friction_infeasible():
@@ -342,7 +359,11 @@ def test_the_theorems_attitude_is_kept_where_its_forces_fit_the_cones(tmp_path):
         f: [r * np.cos(t), r * np.sin(t), z] for f, t in zip(("thumb", "index", "middle"), a, strict=True)
     }
     obj = {"shape": "mesh", "file": str(path), "mass": 0.1}
-    result = plan("allegro_right", obj, contacts, 0.8)
+    # The least normal force shifts the cones (docs/theory.md §10): the equal shares fit them iff
+    # (m g/3)(cos θ − sin θ/μ_plan) ≥ f_min, θ = 26.6°, μ_plan = 0.64: 0.065 m g. 0.05 m g keeps the attitude.
+    W = 9.81 * 0.1
+    keeps = PlanOptions(min_normal_force=0.05 * W, disturbance_weights=0.0)
+    result = plan("allegro_right", obj, contacts, 0.8, options=keeps)
     assert result.status != "friction_infeasible", result.reason
     g_star = np.asarray(result.theorem_gravity_dir_O)
     n_O = np.asarray(result.normals_O)
@@ -351,6 +372,20 @@ def test_the_theorems_attitude_is_kept_where_its_forces_fit_the_cones(tmp_path):
     assert result.theorem_pushes is True and result.theorem_in_cones is True
     np.testing.assert_allclose(result.gravity_dir_O, g_star, atol=1e-12)
     assert result.cost == pytest.approx(result.min_cost, rel=1e-9)
+    moved = plan(
+        "allegro_right",
+        obj,
+        contacts,
+        0.8,
+        options=PlanOptions(min_normal_force=0.1 * W, disturbance_weights=0),
+    )
+    assert moved.friction is not None and moved.friction["feasible"], moved.reason
+    # 0.1 m g > 0.065 m g: the equal shares no longer fit; by symmetry the attitude stays (within 1°), the
+    # squeeze costs force above the bound, and every finger pushes at least f_min
+    assert float(np.asarray(moved.gravity_dir_O) @ g_star) > np.cos(np.radians(1.0))
+    assert moved.cost > moved.min_cost * (1 + 1e-6)
+    fn, _ = normal_and_tangential_W(moved)
+    assert fn.min() >= 0.1 * W * (1 - 1e-6)
 
 
 def test_com_offset_moves_the_theorems_attitude():
@@ -572,7 +607,7 @@ def test_a_plan_that_cannot_meet_its_least_normal_force_is_not_ok_naming_it():
         BOX,
         ALLEGRO_CONTACTS,
         0.8,
-        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.0),
+        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.0, disturbance_weights=0.0),
     )
     assert ok.ok, ok.reason
     r = plan(
@@ -580,7 +615,7 @@ def test_a_plan_that_cannot_meet_its_least_normal_force_is_not_ok_naming_it():
         BOX,
         ALLEGRO_CONTACTS,
         0.8,
-        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.3),
+        options=PlanOptions(max_normal_force=1.05, min_normal_force=0.3, disturbance_weights=0.0),
     )
     assert r.status == "friction_infeasible", r.reason
     assert "least normal force (margins.min_normal_force = 0.3 N) cannot be met" in r.reason, r.reason
