@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from penetration import PENETRATION_TOLERANCE_M, measure, sphere_grasps
 from physical_checks import equilibrium_residual_W, force_violations, normal_and_tangential_W
+from reference_torques import drake_torques
 
 from handplan.errors import GraspError, HandError, HandplanError, JobError, ObjectError
 from handplan.results import PlanResult
@@ -102,45 +103,10 @@ def test_the_forces_hold_the_object(planned):
 
 def test_torques_agree_with_drake(planned):
     """τ = −τ_g(q) + Σ J_vᵀ f by Drake's own plant of the same URDF (joints mapped by name)."""
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import MultibodyPlant
-    from pydrake.multibody.tree import JacobianWrtVariable
-
     _, result = planned
-    hand = load_hand(result.hand)
-    plant = MultibodyPlant(0.0)
-    parser = Parser(plant)
-    for name, path in hand.package_map.items():
-        parser.package_map().Add(name, str(path))
-    parser.AddModels(result.hand_urdf)
-    root = plant.GetFrameByName(hand.root_link)
-    X_WB = RigidTransform(np.asarray(result.X_WB))
-    if not hand.floating:
-        plant.WeldFrames(plant.world_frame(), root, X_WB)
-    plant.Finalize()
-    ctx = plant.CreateDefaultContext()
-    if hand.floating:
-        plant.SetFreeBodyPose(ctx, root.body(), X_WB)
-    q = plant.GetPositions(ctx)
-    for name, value in result.q.items():
-        q[plant.GetJointByName(name).position_start()] = value
-    plant.SetPositions(ctx, q)
-    tau = -plant.CalcGravityGeneralizedForces(ctx)
-    R_WO = np.asarray(result.X_WO)[:3, :3]
-    n_W = np.asarray(result.normals_O) @ R_WO.T
-    for finger, f, n in zip(result.fingers, np.asarray(result.forces_W), n_W, strict=True):
-        # the contact point fixed to the tip link: on the tip sphere, −r·n from its centre
-        frame = plant.GetFrameByName(hand.tip_frames[finger])
-        R_TW = plant.CalcRelativeTransform(ctx, frame, plant.world_frame()).rotation().matrix()
-        p_TC = R_TW @ (-result.tip_radius * n)
-        J = plant.CalcJacobianTranslationalVelocity(
-            ctx, JacobianWrtVariable.kV, frame, p_TC, plant.world_frame(), plant.world_frame()
-        )
-        tau += J.T @ f
+    tau = drake_torques(result)
     for name, value in result.torques.items():
-        joint = plant.GetJointByName(name)
-        assert tau[joint.velocity_start()] == pytest.approx(value, abs=1e-7), name
+        assert tau[name] == pytest.approx(value, abs=1e-7), name
 
 
 def test_json_round_trip_of_a_real_result(planned, tmp_path):

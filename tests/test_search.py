@@ -16,6 +16,7 @@ import sys
 import numpy as np
 import pytest
 import trimesh
+from reference_torques import drake_torques
 
 from handplan.core.regions import admissible, region_from_dict, regions_from_list
 from handplan.errors import HandplanError, JobError, ObjectError
@@ -62,47 +63,6 @@ def _pinocchio_tips_W(result) -> np.ndarray:
     )
 
 
-def _drake_torques(result) -> dict[str, float]:
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import MultibodyPlant
-    from pydrake.multibody.tree import JacobianWrtVariable
-
-    hand = load_hand(result.hand)
-    plant = MultibodyPlant(0.0)
-    parser = Parser(plant)
-    for name, path in hand.package_map.items():
-        parser.package_map().Add(name, str(path))
-    parser.AddModels(result.hand_urdf)
-    root = plant.GetFrameByName(hand.root_link)
-    X_WB = RigidTransform(np.asarray(result.X_WB))
-    if not hand.floating:
-        plant.WeldFrames(plant.world_frame(), root, X_WB)
-    plant.Finalize()
-    ctx = plant.CreateDefaultContext()
-    if hand.floating:
-        plant.SetFreeBodyPose(ctx, root.body(), X_WB)
-    q = plant.GetPositions(ctx)
-    for name, value in result.q.items():
-        q[plant.GetJointByName(name).position_start()] = value
-    plant.SetPositions(ctx, q)
-    tau = -plant.CalcGravityGeneralizedForces(ctx)
-    n_W = np.asarray(result.normals_O) @ np.asarray(result.X_WO)[:3, :3].T
-    for finger, f, n in zip(result.fingers, np.asarray(result.forces_W), n_W, strict=True):
-        frame = plant.GetFrameByName(hand.tip_frames[finger])
-        R_TW = plant.CalcRelativeTransform(ctx, frame, plant.world_frame()).rotation().matrix()
-        J = plant.CalcJacobianTranslationalVelocity(
-            ctx,
-            JacobianWrtVariable.kV,
-            frame,
-            R_TW @ (-result.tip_radius * n),
-            plant.world_frame(),
-            plant.world_frame(),
-        )
-        tau += J.T @ f
-    return {name: float(tau[plant.GetJointByName(name).velocity_start()]) for name in result.torques}
-
-
 def verify(result, mass: float, mu: float, allowed=(), forbidden=()) -> None:
     """Assert the physics of one returned grasp."""
     assert result.status == "ok", result.reason
@@ -129,7 +89,7 @@ def verify(result, mass: float, mu: float, allowed=(), forbidden=()) -> None:
     assert (ft <= mu * fn + 1e-6).all(), (ft, fn)
     assert result.mu == pytest.approx(mu)
     # torques τ = g(q) + Σ Jᵀ f by Drake, within the limits
-    tau = _drake_torques(result)
+    tau = drake_torques(result)
     for j, t in result.torques.items():
         assert tau[j] == pytest.approx(t, abs=1e-7), j
         assert abs(t) <= result.effort_limits[j] + 1e-12
