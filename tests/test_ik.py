@@ -637,6 +637,32 @@ def test_a_penetrating_jacobian_answer_goes_to_the_collision_resolve(monkeypatch
         _within_limits(hand, r.q)
 
 
+def test_the_resolve_cap_bounds_the_collision_resolves(monkeypatch):
+    """The same box grasp without the push: its clean answer comes from a collision re-solve, so with no
+    re-solve allowed (resolves=0) every configuration reached penetrates and the IK says so; with one it is
+    solved clean (the search passes 1). A cap never turns a penetrating configuration into an answer."""
+    from handplan.robot.ik import _restarts
+
+    hand = load_hand("allegro_right")
+    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
+    model = ik.get_hand_model(hand, box)
+    p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
+    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
+    g = np.array([0.0, 0.0, -1.0])
+    monkeypatch.setattr(_restarts, "PUSH_MAX_DEPTH_M", -1.0)
+    calls = []
+    real = _restarts._collision_solve
+    monkeypatch.setattr(_restarts, "_collision_solve", lambda *a: calls.append(1) or real(*a))
+    none = ik.solve_ik(model, p, n, g, collision=True, restarts=3, resolves=0)
+    assert not calls and not none.success and "penetrates" in none.reason, none.reason
+    one = ik.solve_ik(model, p, n, g, collision=True, restarts=3, resolves=1)
+    assert len(calls) == 1 and one.success, one.reason
+    (d_obj, link), d_self = _coal_distances(hand, model, one, box)
+    assert d_obj >= -ik.PENETRATION_TOLERANCE_M and d_self >= -ik.PENETRATION_TOLERANCE_M, link
+    errs, att = independent_check(hand, one, p, n, g)
+    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+
+
 @pytest.mark.parametrize("name", ["allegro_right", "trifinger", "panda"])
 def test_unreachable_target_falls_back_to_the_program_as_before(name, monkeypatch):
     """Out of reach, the stage finds nothing and the program's restarts run exactly as without the stage:

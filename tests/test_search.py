@@ -228,6 +228,17 @@ def test_an_object_out_of_reach_gives_the_no_grasp_answer_naming_reach():
     assert "reach" in r.reason and r.funnel["touching"] == 0
 
 
+def test_joints_too_weak_for_any_grasp_give_the_no_grasp_answer_naming_torque():
+    """Effort limits a thousandth of the Allegro's: no candidate's sampled configuration holds the cube
+    within them (the hand's own weight alone exceeds them), so none is planned and the reason says torque."""
+    hand = load_hand("allegro_right")
+    weak = {j: 1e-3 * hand.effort_limit(j) for j in hand.joint_names}
+    r = search("allegro_right", BOX, mu=MU, options=PlanOptions(effort_limits=weak), **SMALL)
+    assert r.status == NO_GRASP and r.grasps == ()
+    assert "torque" in r.reason and r.funnel.get("torque_screen", 0) > 0
+    assert r.funnel.get("planned", 0) == 0, r.funnel
+
+
 def test_a_fixed_object_position_is_kept():
     where = (0.0, 0.0, 0.1)
     obj, mu = EXAMPLES["trifinger"]

@@ -94,6 +94,49 @@ def test_many_force_sets_match_drake_one_by_one(name):
         assert res.within_limits == one.within_limits
 
 
+@pytest.mark.parametrize("name", ["allegro_right", "panda", "ability_left"])
+def test_actuator_loads_are_drakes_torques_summed_over_mimic_followers(name):
+    """actuator_loads_many (the search's torque screen and the disturbance check): each actuator carries
+    Drake's g(q) + Σ J_iᵀ f_i at its joint plus k times its mimic followers'; usage against the summed
+    limits, as hold_torques reports it (the Panda's and the Ability's mimic joints)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    rng = np.random.default_rng(11)
+    hand, m, q, qd, X_WB = _random_state(name, rng)
+    n = len(hand.fingers)
+    F = rng.normal(size=(5, n, 3)) * 2.0
+    p_TC = rng.normal(size=(n, 3)) * 0.01
+    overrides = {hand.joint_names[0]: 0.05}
+    loads = torques.actuator_loads_many(hand, qd, X_WB, F, p_TC, effort_limits=overrides)
+    plant, ctx = m.plant, m.plant_context
+    m.set_q(q)
+    W = plant.world_frame()
+    Js = [
+        plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, m.tip_frames[f], p_TC[i], W, W)
+        for i, f in enumerate(hand.fingers)
+    ]
+    g = -plant.CalcGravityGeneralizedForces(ctx)
+    followers = {}
+    for j in hand.joints:
+        if j.mimic is not None:
+            followers.setdefault(j.mimic, []).append((j.name, float(j.multiplier)))
+    pm = torques.get_pinocchio_model(hand)
+    limit = dict(pm.limits) | overrides
+    assert set(loads.actuators) == set(hand.joint_names) - {f for fs in followers.values() for f, _ in fs}
+    for r, f_W in enumerate(F):
+        tau = g + sum(J.T @ f for J, f in zip(Js, f_W, strict=True))
+        v = {j: tau[plant.GetJointByName(j).velocity_start()] for j in hand.joint_names}
+        for c, a in enumerate(loads.actuators):
+            expected = v[a] + sum(k * v[f] for f, k in followers.get(a, ()))
+            assert loads.torque[r, c] == pytest.approx(expected, rel=1e-9, abs=1e-9), a
+            lim = limit[a] + sum(abs(k) * limit[f] for f, k in followers.get(a, ()))
+            assert loads.limit[c] == pytest.approx(lim)
+            assert loads.usage[r, c] == pytest.approx(abs(expected) / lim, rel=1e-9)
+        one = torques.hold_torques(hand, qd, X_WB, f_W, p_TC, effort_limits=overrides)
+        assert loads.max_usage[r] == pytest.approx(one.max_usage, rel=1e-12)
+        assert bool(loads.within_limits[r]) == one.within_limits
+
+
 def _potential_and_points(pm, qv, fingers, p_TC, gravity):
     """Gravity potential energy [J] and contact points in W [m] by forward kinematics (no Jacobians)."""
     com = pin.centerOfMass(pm.model, pm.data, qv)

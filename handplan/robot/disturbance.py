@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from handplan.core.friction.solve import solve_loads
 from handplan.core.statics import Grasp
 from handplan.robot.hands import Hand
-from handplan.robot.torques import hold_torques_many
+from handplan.robot.torques import actuator_loads_many
 
 __all__ = [
     "DISTURBANCE_DIRECTIONS_W",
@@ -215,13 +215,8 @@ def check_disturbance(
     )
     held = [k for k, sol in enumerate(sols) if sol is not None and sol.feasible]
     F_W = np.array([np.asarray(sols[k].forces) @ R_WO.T for k in held]).reshape(len(held), grasp.n, 3)
-    tqs = dict(
-        zip(
-            held,
-            hold_torques_many(hand, q, X_WB, F_W, p_TC, fingers=tuple(fingers), effort_limits=effort_limits),
-            strict=True,
-        )
-    )
+    loads = actuator_loads_many(hand, q, X_WB, F_W, p_TC, fingers=tuple(fingers), effort_limits=effort_limits)
+    row = {k: r for r, k in enumerate(held)}
     for k, (u, sol) in enumerate(zip(U, sols, strict=True)):
         if sol is None:  # no load
             status.append("ok")
@@ -239,20 +234,21 @@ def check_disturbance(
             fmax.append(math.nan)
             reasons.append(f"{where}: {sol.reason}")
             continue
-        tq = tqs[k]
-        usage.append(tq.max_usage)
-        worst.append(tq.worst_joint)
+        r = row[k]
+        a = int(np.argmax(loads.usage[r])) if loads.actuators else -1  # the first of the largest usage
+        j = loads.actuators[a] if a >= 0 else ""
+        usage.append(float(loads.usage[r, a]) if a >= 0 else 0.0)
+        worst.append(j)
         fmax.append(float(np.max(sol.normal_forces)))
-        if tq.within_limits:
+        if loads.within_limits[r]:
             status.append("ok")
             reasons.append("")
         else:
-            j = tq.worst_joint
             status.append("torque")
             reasons.append(
-                f"{where}: joint {j!r} needs {abs(tq.actuator_torque[j]):.3g} N·m but its limit is "
-                f"{tq.actuator_limit[j]:.3g} N·m "
-                f"({tq.usage[j]:.0%} of it)"
+                f"{where}: joint {j!r} needs {abs(loads.torque[r, a]):.3g} N·m but its limit is "
+                f"{loads.limit[a]:.3g} N·m "
+                f"({loads.usage[r, a]:.0%} of it)"
             )
     return DisturbanceCheck(
         float(force_N),

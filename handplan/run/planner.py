@@ -99,6 +99,7 @@ def plan(
     options: PlanOptions | None = None,
     base_dir: Any = None,
     q_seed: Mapping[str, float] | None = None,
+    ik_resolves: int | None = None,
 ) -> PlanResult:
     """Plan a grasp: the optimal attitude, a hand configuration that realizes it, and the torques.
 
@@ -114,6 +115,8 @@ def plan(
         q_seed: joint name → position [rad or m] for IK's first attempt in place of the nominal posture
             (the search passes the sampled configuration that nearly touches the contacts); joints not
             named keep their nominal values.
+        ik_resolves: at most this many collision-constrained IK re-solves (None: no cap; the search passes
+            1, see :func:`~handplan.robot.ik.solve_ik`).
 
     Returns:
         A :class:`~handplan.results.PlanResult` with status ok, friction_infeasible, ik_failed or
@@ -252,6 +255,7 @@ def plan(
         restarts=options.ik_restarts,
         q_seed=q_seed,
         collision=options.collision,
+        resolves=ik_resolves,
     )
     timing["ik"] = time.perf_counter() - t1
     report = IKReport(

@@ -63,6 +63,10 @@ WORKSPACE_SEED = 0  # the configurations' seed: a hand's samples are the same fo
 CHUNK_CONFIGURATIONS = 2500  # candidates are made and ranked from this many configurations at a time
 DEFAULT_ORIENTATIONS = 4  # object orientations tried per configuration
 DEFAULT_IK_RESTARTS = 2  # IK restarts per candidate: a failed candidate is cheaper replaced than retried
+# Collision re-solves per candidate's IK. Of the re-solves that succeeded in 20-grasp cube searches, every
+# one was its IK's first (Dex3-1 right 3 of 116, Ability 2 of 27, Allegro 9 of 9): later ones only cost
+# time (~26 ms each; 2.9 of the Dex3's 10 s) [-]
+IK_RESOLVES = 1
 PLANS_PER_GRASP = 8  # at most this many plans per requested grasp before the search gives up [-]
 MIN_PLANS = 40  # ... but at least this many
 DIVERSITY_CONTACT_M = 0.01  # two grasps differ when some contact moved this far [m] ...
@@ -73,6 +77,12 @@ CLEARANCE_TOL_M = 0.005  # a sampled configuration may penetrate this much and s
 # requested grasps on the cube over 8 searches; 3 mm found 23, 8 mm 24 (in the same time) [m]
 NO_GRASP = "no_grasp"
 DISTURBANCE = "disturbance"  # funnel key: candidates screened out by the disturbance margin before IK
+TORQUE_SCREEN = "torque_screen"  # funnel key: a floating hand's sampled configuration exceeds its joints
+# A floating hand's candidate is not planned when its sampled configuration needs more than this share of
+# some joint's limit to hold it or resist the pushes; IK then moves the joints only a little. Allegro
+# right, 6 cm cube, 3 searches of 20: of the 26 plans torque_exceeded the sample's usage was 0.68–4.5
+# (19 above 1.25), of the 60 ok 0.34–1.27 (one above 1.25) [-]
+SCREEN_TORQUE_USAGE = 1.25
 SEARCH_STATUSES = (OK, NO_GRASP)
 
 # Fingers a search uses when the job names none: thumb and two opposing fingers for the Allegro hands
@@ -322,6 +332,10 @@ def _last_step(
             f"friction infeasible with μ = {mu:g}" + (f" and the {margins}" if margins else ""),
         ),
         (DISTURBANCE, f"unable to resist the disturbance margin's push ({disturbance})"),
+        (
+            TORQUE_SCREEN,
+            f"over {SCREEN_TORQUE_USAGE:g}× a joint's torque limit in the sampled configuration (torque)",
+        ),
         (IK_FAILED, "inverse kinematics failed (reach, penetration)"),
         (TORQUE_EXCEEDED, "torque limits exceeded"),
         ("unverified", "not verified free of penetration"),
@@ -401,6 +415,7 @@ def search(
     from handplan.robot.disturbance import push_forces, pushes_resisted
     from handplan.robot.ik import as_collision_geometry, get_hand_model
     from handplan.robot.tip_geometry import tip_points
+    from handplan.robot.torques import actuator_loads_many, contact_points_in_tips
     from handplan.robot.workspace import sample_workspace
     from handplan.run.margins import resolve_margins
     from handplan.run.planner import _as_hand, _as_object, plan
@@ -490,8 +505,9 @@ def search(
         att = optimal_attitude(grasp, mu=mu_plan, max_normal_force=caps, min_normal_force=margins.least)
         if att.friction is None or not att.friction.feasible:
             return FRICTION_INFEASIBLE
+        R_WO = rotation_gravity_down(np.asarray(att.gravity_dir_O), yaw=0.0)
+        forces_O = [np.asarray(att.friction.forces)]  # (n, 3) each: the hold's, then each push's
         if margins.disturbance_N > 0.0:
-            R_WO = rotation_gravity_down(np.asarray(att.gravity_dir_O), yaw=0.0)
             sols = push_forces(
                 grasp,
                 R_WO,
@@ -502,7 +518,26 @@ def search(
             )
             if not pushes_resisted(sols):
                 return DISTURBANCE
+            forces_O += [np.asarray(sol.forces) for sol in sols if sol is not None and sol.feasible]
+        if hand.floating and _sampled_usage(cands, i, R_WO, np.array(forces_O)) > SCREEN_TORQUE_USAGE:
+            return TORQUE_SCREEN
         return ""
+
+    def _sampled_usage(cands: Any, i: int, R_WO: Any, F_O: Any) -> float:
+        """The largest joint-torque usage of forces F_O (k, n, 3) at candidate i's sampled configuration.
+
+        A floating hand's object pose after IK is R_WO at the origin (yaw 0), so the palm sits at
+        X_WO X_BO⁻¹ and only the joints move between the sample and the IK's answer (a few mm at the tips).
+        """
+        X_WO = np.eye(4)
+        X_WO[:3, :3] = R_WO
+        X_WB = X_WO @ np.linalg.inv(cands.X_BO[i])
+        q = cands.q_dict(ws, i)
+        p_TC = contact_points_in_tips(hand, q, X_WB, cands.n_O[i] @ R_WO.T, fingers=order_f)
+        loads = actuator_loads_many(
+            hand, q, X_WB, F_O @ R_WO.T, p_TC, fingers=order_f, effort_limits=options.effort_limits
+        )
+        return float(loads.max_usage.max())
 
     def try_candidate(number: int, cands: Any, i: int) -> None:
         nonlocal clearance_s
@@ -528,7 +563,15 @@ def search(
         try:
             # IK starts from the sampled configuration that nearly touches these contacts (mu None: the
             # planner's DEFAULT_MU, assumed)
-            result = plan(hand, shape, contacts, mu, options=options, q_seed=cands.q_dict(ws, i))
+            result = plan(
+                hand,
+                shape,
+                contacts,
+                mu,
+                options=options,
+                q_seed=cands.q_dict(ws, i),
+                ik_resolves=IK_RESOLVES,
+            )
         except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
             counts["invalid"] = counts.get("invalid", 0) + 1
             return

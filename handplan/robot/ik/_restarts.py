@@ -140,7 +140,8 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     configuration that penetrates is re-solved at once: warm-started at it the first time, and, when a
     later restart's kinematic solve lands on the same configuration again (the posture cost often draws
     restarts to one optimum), from that restart's perturbed start instead. When the re-solve fails too,
-    the search goes on to its next restart.
+    the search goes on to its next restart. ``task.resolves`` caps the re-solves of the whole call (None:
+    no cap); past it, configurations that penetrate are only measured.
     """
     closest: Array | None = None
     best: tuple[float, Array, str] | None = None  # (depth [m], q, solver) of the least deep one reached
@@ -152,11 +153,15 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     resolved_reach = not task.object_fixed or model.separable
     seen: list[Array] = []  # configurations reached that penetrated
     used, how, reached = 0, "", 0
+    resolves_left = math.inf if task.resolves is None else int(task.resolves)  # collision re-solves
 
     def resolve(cand: _Candidate) -> _Search | None:
         """Re-solve a Jacobian-stage configuration with its pairs bounded; the clean result or None."""
-        nonlocal best
+        nonlocal best, resolves_left
         seen.append(cand.q)
+        if resolves_left <= 0:
+            return None
+        resolves_left -= 1
         q_col = _collision_solve(model, task, cand.q, cand.q)
         if _check(model, q_col, task).ok:
             depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
@@ -197,7 +202,8 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
                     return found
             elif pending is None or depth < pending[0]:
                 pending = (depth, cand)
-        elif collision:
+        elif collision and resolves_left > 0:
+            resolves_left -= 1
             again = any(np.max(np.abs(q - s)) <= SAME_CONFIGURATION_TOLERANCE for s in seen)
             seen.append(q)
             q_col = _collision_solve(model, task, cand.start if again else q, q)

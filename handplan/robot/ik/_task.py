@@ -76,6 +76,7 @@ class _Task:
     object_fixed: bool
     restarts: int
     seed: int  # of solve_ik's restarts: the program's draw from default_rng(seed), the Jacobian stage's
+    resolves: int | None = None  # collision re-solves allowed (None: one per configuration that penetrates)
     _rng: np.random.Generator | None = None
 
     @property

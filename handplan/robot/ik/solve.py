@@ -40,6 +40,7 @@ def solve_ik(
     restarts: int = DEFAULT_RESTARTS,
     q_seed: Mapping[str, float] | None = None,
     collision: bool = True,
+    resolves: int | None = None,
 ) -> IKResult:
     """Find hand joint positions whose fingertips touch the contacts with the object at the gravity attitude.
 
@@ -58,6 +59,10 @@ def solve_ik(
         restarts: number of random restarts after the first attempt from the nominal posture.
         q_seed: joint name -> initial value for the first attempt (e.g. a previous solution).
         collision: also keep the hand out of the object's collision geometry (when the model has one).
+        resolves: at most this many collision-constrained re-solves (~10–30 ms each) of configurations that
+            reach the contacts but penetrate, over all restarts (None: no cap). The search passes 1: on
+            the Dex3-1 and Ability hands a first re-solve that fails is nearly never followed by one that
+            succeeds, and a candidate is cheaper replaced than retried.
 
     Returns:
         An :class:`IKResult`; ``success`` False with a ``reason`` when no verified solution was found.
@@ -113,6 +118,7 @@ def solve_ik(
             fixed_X_WO is not None,
             int(restarts),
             int(seed),
+            None if resolves is None else int(resolves),
         )
         x0 = _place(model, x0, X_WO0, task)
 
