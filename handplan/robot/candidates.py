@@ -494,7 +494,7 @@ def generate_candidates(
             step *= np.minimum(1.0, FIT_MAX_STEP_M / np.maximum(norm, 1e-12))
             p += step
     x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # (M, n, 3) tips in O
-    _, _, sd = surface.closest(x.reshape(-1, 3))
+    sd = surface.distance(x.reshape(-1, 3))
     e = np.abs(sd.reshape(M, n) - r)
     keep = e.max(axis=1) <= snap_tol_m
     funnel["touching"] = int(keep.sum())
@@ -504,7 +504,7 @@ def generate_candidates(
     idx = np.flatnonzero(keep)
     xl = np.einsum("mji,mlj->mli", R[idx], _compose_links(ws, S[idx]) - p[idx, None, :])  # (M', L, 3) in O
     flat = xl.reshape(-1, 3)
-    sd_l = surface.hull_distance(flat) if surface.is_mesh else surface.closest(flat)[2]
+    sd_l = surface.hull_distance(flat)  # a primitive's own signed distance
     keep[idx] = np.all(sd_l.reshape(idx.size, ws.p_BL.shape[1]) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)
     funnel["links_outside"] = int(keep.sum())
     idx = np.flatnonzero(keep)

@@ -77,7 +77,11 @@ class Box(Shape):
         return 0.5 * np.asarray(self.size)  # (3,) half extents
 
     def _sd(self, P: np.ndarray) -> np.ndarray:
-        q = np.abs(P) - self._h  # (k, 3)
+        return self._sd_of(np.abs(P) - self._h)
+
+    @staticmethod
+    def _sd_of(q: np.ndarray) -> np.ndarray:
+        """Signed distances (k,) from q = |P| − h (k, 3)."""
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(q.max(axis=1), 0.0)
         return outside + inside
@@ -100,14 +104,15 @@ class Box(Shape):
     def _normal(self, P: np.ndarray) -> np.ndarray:
         h = self._h
         q = np.abs(P) - h  # (k, 3)
-        sd = self._sd(P)
         sign = np.where(P >= 0.0, 1.0, -1.0)
-        # off the surface, outside: the gradient (P - S)/|P - S|
-        n_out = unit_rows(P - np.clip(P, -h, h), np.array([0.0, 0.0, 1.0]))
         # on the surface or inside: faces at (or tied for) the largest q
         active = q >= (q.max(axis=1, keepdims=True) - ON_SURFACE_TOL)
-        n_in = unit_rows(active * sign, np.array([0.0, 0.0, 1.0]))
-        return np.where((sd > ON_SURFACE_TOL)[:, None], n_out, n_in)
+        n = unit_rows(active * sign, np.array([0.0, 0.0, 1.0]))
+        off = np.flatnonzero(self._sd_of(q) > ON_SURFACE_TOL)
+        if off.size:  # off the surface, outside: the gradient (P - S)/|P - S|
+            Po = P[off]
+            n[off] = unit_rows(Po - np.clip(Po, -h, h), np.array([0.0, 0.0, 1.0]))
+        return n
 
     def _centroid(self) -> np.ndarray:
         return np.zeros(3)
