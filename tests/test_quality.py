@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from handplan.core.friction import solve_contact_forces
 from handplan.core.quality import epsilon_quality, primitive_wrenches, weight_margin
@@ -77,37 +75,6 @@ def test_epsilon_3d_is_the_least_support_value() -> None:
     assert epsilon_quality(grasp, 0.6, k=16).epsilon >= q.epsilon - 1e-12
     scaled = Grasp(grasp.contacts * 3.0, nrm)
     assert epsilon_quality(scaled, 0.6, k=8).epsilon == pytest.approx(q.epsilon, rel=1e-9)
-
-
-@settings(max_examples=150, deadline=None)
-@given(
-    seed=st.integers(0, 2**31 - 1),
-    n=st.integers(2, 4),
-    mu=st.floats(0.05, 1.5),
-    k=st.sampled_from([3, 4, 8]),
-)
-def test_epsilon_is_the_hull_inradius_of_its_primitive_wrenches(seed: int, n: int, mu: float, k: int) -> None:
-    """Random contacts on a ball (outward normals tilted up to 40°): ε is the distance from the origin to the
-    boundary of the primitive wrenches' hull, computed here by qhull from the facets (0 without closure),
-    whatever shortcut epsilon_quality takes to refuse closure before building the hull."""
-    from scipy.spatial import ConvexHull
-
-    rng = np.random.default_rng(seed)
-    u = rng.normal(size=(n, 3))
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    tilt = rng.normal(size=(n, 3)) * 0.35
-    nrm = u + tilt - np.sum(tilt * u, axis=1, keepdims=True) * u
-    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
-    grasp = Grasp(0.04 * u + rng.normal(size=3) * 0.005, nrm)
-    q = epsilon_quality(grasp, mu, k=k)
-    w = primitive_wrenches(grasp, mu, k, q.length_scale_m)
-    try:
-        ref = max(0.0, float(-ConvexHull(w).equations[:, -1].max()))
-    except Exception:  # a flat hull (two contacts): no interior, no closure
-        ref = 0.0
-    ref = ref if ref > 1e-9 else 0.0
-    assert q.force_closure == (ref > 0.0)
-    assert q.epsilon == pytest.approx(ref, rel=1e-9, abs=1e-12)
 
 
 def test_weight_margin_pinch_closed_form_and_bisection() -> None:

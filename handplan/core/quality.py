@@ -47,19 +47,6 @@ __all__ = ["DEFAULT_PYRAMID_EDGES", "EpsilonQuality", "WeightMargin", "epsilon_q
 DEFAULT_PYRAMID_EDGES = 8  # edges of the pyramid approximating each 3D friction cone
 FORCE_CLOSURE_TOL = 1e-9  # ε above this (in units of a unit normal force) counts as force closure [-]
 QHULL_OPTIONS = (None, "Qt Q12", "QJ")  # tried in turn; "QJ" joggles the points by ~1e-11 (relative)
-# Fixed unit directions in wrench space along which the hull's support function bounds ε from above before
-# the hull is built: ε = min over all unit u of max_j w_j·u, so a bound ≤ FORCE_CLOSURE_TOL along these
-# already proves no force closure (one product, ~30 µs, against qhull's ~0.5 ms in 6D) [-]
-SUPPORT_DIRECTIONS = 512
-SUPPORT_SEED = 0x51
-
-
-def _directions(dim: int) -> Array:
-    v = np.random.default_rng((SUPPORT_SEED, dim)).normal(size=(SUPPORT_DIRECTIONS, dim))
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
-
-
-_SUPPORT_U = {3: _directions(3), 6: _directions(6)}  # (D, dim) for 2D grasps' wrenches and 3D grasps'
 
 Array = NDArray[np.float64]
 
@@ -161,8 +148,7 @@ def epsilon_quality(
         k_used = 1
     eps = 0.0
     dim = w.shape[1]
-    bound = float((w @ _SUPPORT_U[dim].T).max(axis=0).min())  # ≥ ε (the support function's minimum)
-    if bound > FORCE_CLOSURE_TOL and w.shape[0] > dim and np.linalg.matrix_rank(w - w.mean(axis=0)) == dim:
+    if w.shape[0] > dim and np.linalg.matrix_rank(w - w.mean(axis=0)) == dim:
         hull = None
         for options in QHULL_OPTIONS:  # symmetric grasps can trip qhull's merging; retry more tolerantly
             try:
