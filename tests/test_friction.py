@@ -857,3 +857,12 @@ def test_loads_are_held_as_weights_of_their_size(seed: int, push: float) -> None
         ft = np.linalg.norm(f + fn[:, None] * grasp.normals, axis=1)
         assert (ft <= mu * (fn - least) + 1e-9 * max(W, size)).all()
         assert sol.cost == pytest.approx(ref.cost, rel=1e-7)
+    # the screen's early stop: the same solutions up to the first load no forces hold, which ends the list
+    short = solve_loads(grasp, loads, mu, min_normal_force=least, stop_at_infeasible=True)
+    held = [s.feasible or s.solver == "equilibrium check" for s in sols]
+    stop = held.index(False) + 1 if not all(held) else len(sols)
+    assert len(short) == stop
+    for a, b in zip(short, sols, strict=False):
+        assert a.feasible == b.feasible
+        if a.feasible:
+            np.testing.assert_array_equal(a.forces, b.forces)

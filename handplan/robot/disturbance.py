@@ -40,6 +40,7 @@ __all__ = [
     "check_disturbance",
     "push_forces",
     "pushes_resisted",
+    "resisted_pushes",
 ]
 
 Array = NDArray[np.float64]
@@ -154,6 +155,35 @@ def push_forces(
         for k, sol in zip(held, sols, strict=True):
             out[int(k)] = sol
     return out
+
+
+def resisted_pushes(
+    grasp: Grasp,
+    R_WO: ArrayLike,
+    *,
+    force_N: float,
+    mu: float,
+    max_normal_force: ArrayLike | None = None,
+    min_normal_force: ArrayLike | None = None,
+) -> list[Any] | None:
+    """The feasible push solutions of :func:`push_forces`, or None as soon as one push is not resisted.
+
+    The search's screen: the same forces, without solving the remaining pushes (nor, for the failing one,
+    the reason) once the answer is no. A pinch's unbalanced moments count as resisted, as in
+    :func:`pushes_resisted`.
+    """
+    R = np.asarray(R_WO, dtype=float)
+    weight_W = np.array([0.0, 0.0, -grasp.mass * grasp.gravity])
+    load_W = weight_W + force_N * DISTURBANCE_DIRECTIONS_W
+    load_W = load_W[np.linalg.norm(load_W, axis=1) >= LOAD_FLOOR_N]
+    if not len(load_W):
+        return []
+    sols = solve_loads(
+        grasp, load_W @ R, mu, max_normal_force, min_normal_force=min_normal_force, stop_at_infeasible=True
+    )
+    if not pushes_resisted(sols):
+        return None
+    return [s for s in sols if s.feasible]
 
 
 def pushes_resisted(sols: Sequence[Any]) -> bool:

@@ -412,7 +412,7 @@ def search(
         score_candidates,
         surface_query,
     )
-    from handplan.robot.disturbance import push_forces, pushes_resisted
+    from handplan.robot.disturbance import resisted_pushes
     from handplan.robot.ik import as_collision_geometry, get_hand_model
     from handplan.robot.tip_geometry import tip_points
     from handplan.robot.torques import actuator_loads_many, contact_points_in_tips
@@ -508,7 +508,7 @@ def search(
         R_WO = rotation_gravity_down(np.asarray(att.gravity_dir_O), yaw=0.0)
         forces_O = [np.asarray(att.friction.forces)]  # (n, 3) each: the hold's, then each push's
         if margins.disturbance_N > 0.0:
-            sols = push_forces(
+            sols = resisted_pushes(
                 grasp,
                 R_WO,
                 force_N=margins.disturbance_N,
@@ -516,9 +516,9 @@ def search(
                 max_normal_force=caps,
                 min_normal_force=margins.least,
             )
-            if not pushes_resisted(sols):
+            if sols is None:
                 return DISTURBANCE
-            forces_O += [np.asarray(sol.forces) for sol in sols if sol is not None and sol.feasible]
+            forces_O += [np.asarray(sol.forces) for sol in sols]
         if hand.floating and _sampled_usage(cands, i, R_WO, np.array(forces_O)) > SCREEN_TORQUE_USAGE:
             return TORQUE_SCREEN
         return ""

@@ -293,6 +293,7 @@ def solve_loads(
     max_normal_force: float | ArrayLike | None = None,
     *,
     min_normal_force: float | ArrayLike | None = None,
+    stop_at_infeasible: bool = False,
 ) -> list[FrictionSolution]:
     """The least contact forces that hold each of k loads through the COM, the grasp prepared once.
 
@@ -309,9 +310,13 @@ def solve_loads(
         mu: Coulomb friction coefficient, as for :func:`solve_contact_forces`.
         max_normal_force: optional cap on each normal force [N], a scalar or (n,).
         min_normal_force: optional least normal force [N], a scalar or (n,) (the shifted cones).
+        stop_at_infeasible: return at the first load no forces hold (its solution last, its reason the
+            prepared problem's, not solved again; an unbalanced pinch moment, solver "equilibrium check",
+            does not stop): a screen that only asks whether all are held.
 
     Returns:
-        One :class:`FrictionSolution` per load, its ``gravity_dir_O`` the load's direction.
+        One :class:`FrictionSolution` per load (up to the first infeasible one with
+        ``stop_at_infeasible``), its ``gravity_dir_O`` the load's direction.
 
     Raises:
         GraspError: as for :func:`solve_contact_forces`, or a load that is not finite or is zero.
@@ -333,6 +338,9 @@ def solve_loads(
         if sol.feasible:
             out.append(dataclasses.replace(sol, gravity_dir_O=readonly(load / size)))
             continue
+        if stop_at_infeasible and sol.solver != "equilibrium check":
+            out.append(dataclasses.replace(sol, gravity_dir_O=readonly(load / size)))
+            break
         loaded = Grasp(grasp.contacts, grasp.normals, mass=size / grasp.gravity, gravity=grasp.gravity)
         out.append(solve_contact_forces(loaded, load / size, mu_, caps, min_normal_force=least))
     return out
