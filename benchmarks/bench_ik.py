@@ -5,7 +5,8 @@
     .venv/bin/python benchmarks/bench_ik.py --hands allegro_right --targets 300 --peers dls
 
 Each target: a uniformly random in-limit joint configuration (mimic joints follow) whose links are not
-inside each other (a self-penetrating sample is drawn again: its tips are no reachable target), its tip centres,
+inside each other nor through the hand's floor (such a sample is drawn again: its tips are no reachable
+target), its tip centres,
 a uniformly random object orientation placed at the tips' centroid, random unit normals (a flat pad's:
 minus its pad normal), and contacts at tip centre − r·n. Success means verified by forward kinematics
 (tips within 0.1 mm, attitude within 1 mrad, flat pads within 1 mrad). Time is wall-clock per target,
@@ -34,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from handplan.core.statics import rotation_gravity_down  # noqa: E402
 from handplan.robot import ik  # noqa: E402
 from handplan.robot.hands import hand_names, load_hand  # noqa: E402
+from handplan.robot.ik.floor import lowest_link  # noqa: E402
 
 SUCCESS_TARGET = 0.99
 MEDIAN_TARGET_S = 5e-3  # on allegro_right
@@ -58,8 +60,8 @@ def make_target(model: ik.DrakeHandModel, rng: np.random.Generator):
         q[model.hand_q] = rng.uniform(model.q_lower[model.hand_q], model.q_upper[model.hand_q])
         for i, m, mult, off in model.mimic:
             q[i] = mult * q[m] + off
-        if model.clearance(q, ()).clean:
-            break
+        if model.clearance(q, ()).clean and (hand.floor is None or lowest_link(model, q)[0] >= hand.floor):
+            break  # no links inside each other, none through the floor a fixed base stands on
     tips_W = np.array([model.tip_positions_W(q, f) for f in hand.fingers])  # (n, 3)
     R_WO = random_rotation(rng)
     c_O = (tips_W - tips_W.mean(axis=0)) @ R_WO

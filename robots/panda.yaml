@@ -9,6 +9,8 @@ description: >
   gripper's continuous grasp force of 70 N as recalled (unverified, effort_sources), which is used instead.
 urdf: panda.urdf
 base: fixed
+# the table the arm is bolted to (its base link stands on z = 0): no moving link and no object below it
+floor: 0.0
 fingers:
   left: panda_leftfinger_pad
   right: panda_rightfinger_pad

@@ -12,6 +12,21 @@ fingers:
   finger120: finger120_finger_tip_link
   finger240: finger240_finger_tip_link
 tip_radius: 0.0095
+# the arena floor (z = 0): no moving link and no object below it
+floor: 0.0
+# the initial finger position of the TriFinger cube environments, (0, 0.9, -2.0) rad on every finger
+# (SimTriFingerCubeEnv._initial_finger_position; fingertips 11 cm above the floor): idle fingers wait there;
+# at the zero posture they would hang 46.5 mm through the floor
+nominal_posture:
+  finger0_finger_base_to_upper_joint: 0.0
+  finger0_finger_upper_to_middle_joint: 0.9
+  finger0_finger_middle_to_lower_joint: -2.0
+  finger120_finger_base_to_upper_joint: 0.0
+  finger120_finger_upper_to_middle_joint: 0.9
+  finger120_finger_middle_to_lower_joint: -2.0
+  finger240_finger_base_to_upper_joint: 0.0
+  finger240_finger_upper_to_middle_joint: 0.9
+  finger240_finger_middle_to_lower_joint: -2.0
 effort_limits:
   default: 0.36
 # where each effort limit comes from (docs/hands.md)

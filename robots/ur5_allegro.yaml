@@ -7,6 +7,8 @@ description: >
   the torques Wonik's v4 driver commands at most (0.2375 to 0.5625 N·m) instead of the URDF's 15 N·m placeholder (effort_sources says where each comes from).
 urdf: ur5_allegro.urdf
 base: fixed
+# the table the arm is bolted to (its base link stands on z = 0): no moving link and no object below it
+floor: 0.0
 fingers:
   thumb: link_15.0_tip
   index: link_3.0_tip

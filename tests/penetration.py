@@ -97,6 +97,18 @@ class CoalHand:
         g = self.geom.geometryObjects
         return [(self._distance(g[i].geometry, X[i], shape, X_WG), self.link(i)) for i in range(self.n)]
 
+    def floor_distance(self, qv: np.ndarray, X_WB: np.ndarray, floor: float) -> tuple[float, str]:
+        """(distance [m], link): the moving geometry's (not on the universe joint) least signed distance above
+        the plane z = floor, coal's half space {z ≤ floor}."""
+        X = self.placements(qv, X_WB)
+        ground, X_I = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(floor)), coal.Transform3s()
+        g = self.geom.geometryObjects
+        return min(
+            (self._distance(g[i].geometry, X[i], ground, X_I), self.link(i))
+            for i in range(self.n)
+            if self.hand.floating or self.model.frames[g[i].parentFrame].parentJoint != 0
+        )
+
     def _checked_pairs(self) -> list[tuple[int, int]]:
         m = self.model
         joint = [m.frames[g.parentFrame].parentJoint for g in self.geom.geometryObjects]
@@ -150,6 +162,24 @@ def measure(result: PlanResult) -> Measured:
     d_free, link_free = min((d, link) for d, link in obj if link not in tips)
     d_self, a, b = min(ch.self_distances(qv, X_WB))
     return Measured(d_all, link_all, d_free, link_free, d_self, (a, b))
+
+
+def floor_distances(result: PlanResult, floor: float) -> tuple[float, str, float | None]:
+    """(hand [m], link, object [m]): the smallest signed distances above the plane z = floor, by coal.
+
+    The hand's: over the geometry on moving joints (not on Pinocchio's universe joint: welded to W); the
+    object's: its coal shape at X_WO (None for a mesh). The floor is coal's half space {z ≤ floor}.
+    """
+    ch = coal_hand(result.hand)
+    X_WB = np.asarray(result.X_WB, dtype=float)
+    d_hand, link = ch.floor_distance(ch.q_vector(result.q, X_WB), X_WB, floor)
+    ground, X_I = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(floor)), coal.Transform3s()
+    if result.object["shape"] not in ("box", "sphere", "cylinder"):
+        return d_hand, link, None
+    shape, X_OG = object_shape(result.object)
+    X_WG = np.asarray(result.X_WO, dtype=float) @ X_OG
+    d_obj = ch._distance(shape, coal.Transform3s(X_WG[:3, :3], X_WG[:3, 3]), ground, X_I)
+    return d_hand, link, d_obj
 
 
 def sphere_grasps(

@@ -352,6 +352,16 @@ def spec_with(tmp_path, **changes) -> Path:
     return write_spec(tmp_path, d)
 
 
+def test_a_floor_is_for_a_fixed_base_and_the_registered_platforms_stand_on_one(tmp_path):
+    assert load_hand(spec_with(tmp_path, floor=0.0)).floor == 0.0
+    with pytest.raises(HandError, match="floating hand has none"):
+        load_hand(spec_with(tmp_path, floor=0.0, base="floating"))
+    # the TriFinger's arena, the tables the Panda and the UR5 are bolted to; the others have none
+    floors = {name: load_hand(name).floor for name in hand_names()}
+    assert {k for k, v in floors.items() if v is not None} == {"trifinger", "panda", "ur5_allegro"}
+    assert all(floors[k] == 0.0 for k in ("trifinger", "panda", "ur5_allegro"))
+
+
 def test_hands_compare_by_value_so_a_reloaded_spec_is_the_same_hand(tmp_path):
     # The models built from a hand (Pinocchio's, Drake's) are cached by the hand's value, not its identity.
     spec = spec_with(tmp_path)
@@ -415,6 +425,8 @@ def test_malformed_yaml(tmp_path):
         ("pd_gains", {"thumb_*": [1.0, 0.1]}, "thumb_*"),
         ("colour", "red", "colour"),
         ("urdf", None, "urdf"),
+        ("floor", "low", "low"),
+        ("floor", float("inf"), "finite"),
     ],
 )
 def test_bad_spec_values_name_the_offender(tmp_path, key, value, needle):

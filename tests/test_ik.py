@@ -9,6 +9,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from penetration import PENETRATION_TOLERANCE_M, coal_hand
 
 from handplan.errors import GraspError
@@ -32,7 +34,8 @@ def _random_rotation(rng):
 
 
 def random_clean_q(hand, rng):
-    """A random in-limit configuration (mimic joints follow) whose links are not inside each other (coal)."""
+    """A random in-limit configuration (mimic joints follow) whose links are not inside each other and, on a
+    hand with a floor, not below it (coal)."""
     ch = coal_hand(hand.name)
     X_WB = np.asarray(hand.X_WB, dtype=float)
     while True:
@@ -42,7 +45,10 @@ def random_clean_q(hand, rng):
         for j in hand.joints:
             if j.mimic is not None:
                 q[j.name] = j.multiplier * q[j.mimic] + j.offset
-        if min(ch.self_distances(ch.q_vector(q, X_WB), X_WB))[0] >= 0.0:
+        qv = ch.q_vector(q, X_WB)
+        if min(ch.self_distances(qv, X_WB))[0] >= 0.0 and (
+            hand.floor is None or ch.floor_distance(qv, X_WB, hand.floor)[0] >= 0.0
+        ):
             return q
 
 
@@ -147,6 +153,38 @@ def test_fk_generated_targets_are_reached(name):
         for j in hand.joints:
             if j.mimic is not None:
                 assert res.q[j.name] == pytest.approx(j.multiplier * res.q[j.mimic] + j.offset, abs=1e-6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(["box", "sphere", "cylinder", "convex"]))
+def test_collision_geometry_support_is_the_farthest_point_along_a_direction(seed, kind):
+    """CollisionGeometry.support (the floor's bound on a free object): max of p·u over the shape's points in
+    O, compared with trimesh's own mesh of the same shape placed at X_OG (exact for a box and a hull; a
+    sphere's and a cylinder's mesh lie inside, by less than their chord sag)."""
+    import trimesh
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    X = np.eye(4)
+    X[:3, :3] = Rotation.random(random_state=seed).as_matrix()
+    X[:3, 3] = rng.normal(size=3) * 0.05
+    a, b, c = rng.uniform(0.01, 0.08, 3)
+    if kind == "box":
+        geo, mesh, sag = ik.CollisionGeometry.box(a, b, c, X), trimesh.creation.box(extents=[a, b, c]), 1e-12
+    elif kind == "sphere":
+        geo, mesh = ik.CollisionGeometry.sphere(a, X), trimesh.creation.icosphere(subdivisions=5, radius=a)
+        sag = 2e-3 * a
+    elif kind == "cylinder":
+        geo = ik.CollisionGeometry.cylinder(a, b, X)
+        mesh, sag = trimesh.creation.cylinder(radius=a, height=b, sections=512), a * (1 - np.cos(np.pi / 512))
+    else:
+        pts = rng.normal(size=(20, 3)) * [a, b, c]
+        geo, mesh, sag = ik.CollisionGeometry.convex(pts, X), trimesh.Trimesh(pts).convex_hull, 1e-12
+    V = np.asarray(mesh.vertices) @ X[:3, :3].T + X[:3, 3]  # the shape's points in O
+    for u in rng.normal(size=(8, 3)):
+        u /= np.linalg.norm(u)
+        best = float((V @ u).max())
+        assert best - 1e-12 <= geo.support(u) <= best + sag + 1e-12
 
 
 def test_floating_hand_fixes_the_object_position():

@@ -460,6 +460,13 @@ def test_bad_input_raises_a_handplan_error_that_names_it(hand, obj, contacts, er
     assert isinstance(e.value, HandplanError)
 
 
+def test_a_q_seed_that_is_not_a_finite_number_is_refused_naming_the_joint():
+    """It once reached Drake's SetPositions, whose failed assertion ends the calling process."""
+    for bad in (float("nan"), float("inf"), "up"):
+        with pytest.raises(HandError, match="joint_0.0"):
+            plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=0.8, q_seed={"joint_0.0": bad})
+
+
 def test_bad_mu_and_unknown_override_joint():
     with pytest.raises(GraspError, match="mu"):
         plan("allegro_right", BOX, ALLEGRO_CONTACTS, mu=-0.2)

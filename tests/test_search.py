@@ -18,12 +18,14 @@ import numpy as np
 import pytest
 import trimesh
 import yaml
+from penetration import PENETRATION_TOLERANCE_M, floor_distances
 from reference_torques import drake_torques
 
 from handplan.core.regions import admissible, region_from_dict, regions_from_list
 from handplan.errors import HandplanError, JobError, ObjectError
 from handplan.robot.hands import hand_names, load_hand
 from handplan.run.jobs import PlanOptions
+from handplan.run.planner import plan
 from handplan.run.search import NO_GRASP, read_grasps, search, search_job
 from handplan.run.search_jobs import load_search_job, search_job_from_dict
 
@@ -100,6 +102,12 @@ def verify(result, mass: float, mu: float, allowed=(), forbidden=()) -> None:
         assert not any(_in_region(p, r) for r in forbidden), (p, forbidden)
         if allowed:
             assert any(_in_region(p, r) for r in allowed), (p, allowed)
+    # above the floor a fixed base stands on (coal's half space against the URDF's geometry)
+    floor = load_hand(result.hand).floor
+    if floor is not None:
+        d_hand, link, d_obj = floor_distances(result, floor)
+        assert d_hand >= -PENETRATION_TOLERANCE_M, (link, d_hand)
+        assert d_obj is None or d_obj >= -PENETRATION_TOLERANCE_M, d_obj
 
 
 def _on_box(p: np.ndarray, size) -> float:
@@ -239,6 +247,22 @@ def test_joints_too_weak_for_any_grasp_give_the_no_grasp_answer_naming_torque():
     assert r.funnel.get("planned", 0) == 0, r.funnel
 
 
+def test_trifinger_grasps_stay_above_the_arena_floor():
+    """Two TriFinger fingers on a 5 cm cube, the third idle: the object's position is the IK's to choose,
+    and once it chose one 17.5 mm through the arena floor (z = 0) while the idle finger hung 46.5 mm
+    into it. Every grasp (verify: coal against the floor) is above it; an object fixed below it is no plan."""
+    obj = {"shape": "box", "size": [0.05, 0.05, 0.05], "mass": 0.05}
+    r = search("trifinger", obj, mu=1.0, top=4, seed=54, fingers=["finger0", "finger120"])
+    assert r.status == "ok" and len(r.grasps) == 4, r.reason
+    for g in r.grasps:
+        verify(g.result, obj["mass"], 1.0)
+    best = r.grasps[0].result
+    contacts = dict(zip(best.fingers, np.asarray(best.contacts_O).tolist(), strict=True))
+    low = PlanOptions(object_position=(0.0, 0.0, 0.01), ik_restarts=1)  # the cube's centre 1 cm up
+    sunk = plan("trifinger", obj, contacts, mu=1.0, options=low)
+    assert sunk.status == "ik_failed" and "floor" in sunk.reason, (sunk.status, sunk.reason)
+
+
 def test_a_fixed_object_position_is_kept():
     where = (0.0, 0.0, 0.1)
     obj, mu = EXAMPLES["trifinger"]
@@ -336,6 +360,25 @@ def test_mesh_grasps_are_verified(mesh_files, name):
             rho = np.linalg.norm(np.asarray(g.result.contacts_O)[:, :2], axis=1)
             z = np.abs(np.asarray(g.result.contacts_O)[:, 2])
             assert np.all((rho > 0.034) | (z > 0.0249)), (rho, z)
+
+
+@pytest.mark.parametrize("hand", ["trifinger", "allegro_right"])
+def test_a_mesh_whose_origin_lies_off_its_body_is_searched_like_the_centred_one(tmp_path, hand):
+    """A 5 × 4 × 3 cm box mesh whose file origin is 15 cm from its body: the TriFinger's candidates once looked
+    for fingertips about the origin (none there: "reach") and took 32 s to say so. Its grasps are verified
+    (the contacts on the offset faces) like the centred mesh's."""
+    offset = np.array([0.12, -0.08, 0.05])
+    box = trimesh.creation.box(extents=[0.05, 0.04, 0.03])
+    box.apply_translation(offset)
+    path = tmp_path / "offset_box.obj"
+    box.export(path)
+    obj = {"shape": "mesh", "file": str(path), "mass": 0.05}
+    r = search(hand, obj, mu=0.9, seed=3, top=2)
+    assert r.status == "ok" and r.grasps, r.reason
+    for g in r.grasps:
+        verify(g.result, obj["mass"], 0.9)
+        on = [abs(_on_box(c - offset, [0.05, 0.04, 0.03])) for c in np.asarray(g.result.contacts_O)]
+        assert max(on) < 1e-6, on
 
 
 def test_a_mesh_that_is_not_watertight_is_refused_without_com_and_searched_with_it(mesh_files):

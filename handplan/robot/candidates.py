@@ -99,6 +99,11 @@ class SurfaceQuery:
     on flat faces and within a fraction of a millimetre elsewhere; :meth:`exact` projects the few points
     that matter with the mesh's exact closest-point search. :meth:`hull_distance` measures against the
     mesh's convex hull, which is what the planner's collision check uses for a mesh.
+
+    Attributes:
+        center_O: (3,) the centre c_O of the object's bounding box in O (a primitive's origin) [m].
+        radius_m: the farthest the object reaches from c_O [m] (a mesh whose origin lies off its body is
+            placed by this, not by its distance from O's origin).
     """
 
     def __init__(self, shape: Shape, seed: int = 0) -> None:
@@ -120,11 +125,13 @@ class SurfaceQuery:
             self._tangent_max = MESH_TANGENT_MAX_SPACINGS * spacing
             lo, hi = mesh.bounds
             self.center_O = 0.5 * (np.asarray(lo) + np.asarray(hi))
+            self.radius_m = float(np.linalg.norm(np.asarray(mesh.vertices) - self.center_O, axis=1).max())
             from scipy.spatial import ConvexHull
 
             self._hull = ConvexHull(np.asarray(mesh.vertices)).equations  # (f, 4): a·x + b ≤ 0 inside
         else:
             self.center_O = np.zeros(3)
+            self.radius_m = float(shape.bounding_radius)
             self._hull = None
 
     def hull_distance(self, P: Array) -> Array:
@@ -335,17 +342,19 @@ def _combined_proposals(
 ) -> tuple[NDArray[np.int64], Array, Array]:
     """Independent fingers: object poses first, then for each finger a sample whose tip touches the object.
 
-    ``centres`` (count, 3) and ``R`` (count, 3, 3) place the object in B; each finger's tip cloud is searched
-    (a k-d tree) for samples whose tip centre is within ``snap_tol_m`` of one tip radius outside the surface,
-    and one of them is drawn at random (among COMBINED_TRIES random samples in the ball about the pose).
+    ``centres`` (count, 3) and ``R`` (count, 3, 3) place the object in B (O's origin at ``centres``); each
+    finger's tip cloud is searched (a k-d tree, in the ball of ``reach_m`` about the object's centre c_O) for
+    samples whose tip centre is within ``snap_tol_m`` of one tip radius outside the surface, and one of them
+    is drawn at random (among COMBINED_TRIES random samples in the ball about the pose).
     Returns the (M, F) samples and the kept poses' R and centres.
     """
     F = len(ws.fingers)
     chosen = np.zeros((count, F), dtype=np.int64)
     ok = np.ones(count, dtype=bool)
+    middles = centres + np.einsum("mij,j->mi", R, surface.center_O)  # the object's centre c_O in B
     for c in cols:
         tips = np.asarray(ws.p_BT[:, c])
-        hits = _tip_tree(ws, int(c)).query_ball_point(centres, reach_m + snap_tol_m)
+        hits = _tip_tree(ws, int(c)).query_ball_point(middles, reach_m + snap_tol_m)
         lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=count)
         if not lens.sum():
             return np.zeros((0, F), dtype=np.int64), R[:0], centres[:0]
@@ -427,7 +436,7 @@ def generate_candidates(
     cols = np.array([ws.fingers.index(f) for f in fingers], dtype=np.int64)
     n = cols.size
     funnel = {"configurations": rows[1] - rows[0]}
-    reach = float(shape.bounding_radius) + float(np.linalg.norm(surface.center_O)) + r  # tip centre to O [m]
+    reach = surface.radius_m + r  # the farthest a touching tip centre is from the object's centre c_O [m]
     c_O = surface.center_O
     independent = not hand.floating and bool(np.all(ws.joint_owner >= 0)) and not hand.shared_joints(fingers)
     k = 1 if R_BO_fixed is not None else int(orientations)

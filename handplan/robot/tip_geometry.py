@@ -35,7 +35,15 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.ik.model import DrakeHandModel
 
-__all__ = ["CAP_EXCESS_M", "ROUND_TIP_FRACTION", "TIP_EXCESS_MAX_M", "cap_axis", "tip_excess", "tip_points"]
+__all__ = [
+    "CAP_EXCESS_M",
+    "ROUND_TIP_FRACTION",
+    "TIP_EXCESS_MAX_M",
+    "cap_axis",
+    "shape_points",
+    "tip_excess",
+    "tip_points",
+]
 
 Array = NDArray[np.float64]
 
@@ -66,7 +74,7 @@ def _fibonacci(k: int) -> Array:
     return np.c_[s * np.cos(a), s * np.sin(a), z]
 
 
-def _shape_points(shape: Any) -> Array:
+def shape_points(shape: Any) -> Array:
     """(m, 3) points whose convex hull bounds a Drake shape, in the geometry's frame [m]."""
     name = type(shape).__name__
     u = _fibonacci(SURFACE_POINTS)
@@ -116,7 +124,7 @@ def tip_points(model: DrakeHandModel) -> dict[str, Array]:
                     X_TG = plant.CalcRelativeTransform(model.plant_context, T, body.body_frame()).multiply(
                         inspector.GetPoseInFrame(g)
                     )
-                    P = _shape_points(inspector.GetShape(g))
+                    P = shape_points(inspector.GetShape(g))
                     if len(P):
                         pts.append(P @ X_TG.rotation().matrix().T + X_TG.translation())
                 out[f] = np.vstack(pts) if pts else np.zeros((0, 3))

@@ -70,6 +70,8 @@ class Hand:
             actuator, kp [N·m/rad] or [N/m], kd [N·m·s/rad] or [N·s/m]; see :meth:`pd_gains`.
         effort_source_overrides: joint name, glob pattern or ``default`` -> where that effort limit comes
             from (a datasheet's title or URL, or ``unverified: ...``); see :meth:`effort_source`.
+        floor: the height [m] in W of the floor or table a fixed base stands on (the TriFinger's arena, an
+            arm's table), or None: no moving link and no object may go below it.
         key: every field above in a hashable form. Hands compare and hash by it (by value): a spec
             loaded again unchanged is the same hand, so the per-process caches of the models built from
             a hand (``functools.lru_cache`` on the hand) reuse them.
@@ -94,6 +96,7 @@ class Hand:
     pad_normals: Mapping[str, NDArray[np.float64]]
     pd_overrides: Mapping[str, tuple[float, float]] = field(default_factory=lambda: MappingProxyType({}))
     effort_source_overrides: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    floor: float | None = None
     key: tuple[Any, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

@@ -40,6 +40,7 @@ SPEC_KEYS = {
     "pad_normals": "mapping finger name -> [x, y, z] unit vector in the tip frame",
     "pd_gains": "mapping joint name (or glob, or 'default') -> [kp, kd], both >= 0 (simulation's PD actuators)",
     "packages": "mapping package name -> folder (relative to the spec's folder)",
+    "floor": "number [m]: the height in W of a floor or table that no moving link and no object may go below",
     "description": "str",
 }
 REQUIRED_KEYS = ("name", "urdf", "fingers", "tip_radius", "base")
@@ -126,6 +127,17 @@ def build_hand(path: Path) -> Hand:
         raise HandError(
             f"hand spec {path}: 'tip_radius' must be a finite number >= 0 [m], got {tip_radius!r}"
         )
+
+    floor = None
+    if spec.get("floor") is not None:
+        floor = _as_number(path, "floor", spec["floor"])
+        if not math.isfinite(floor):
+            raise HandError(f"hand spec {path}: 'floor' must be a finite height [m] in W, got {floor!r}")
+        if not base == "fixed":
+            raise HandError(
+                f"hand spec {path}: 'floor' ({floor!r} m) is for a fixed base standing on it (an arena, a "
+                "table); a floating hand has none: drop it"
+            )
 
     package_map: dict[str, Path] = {ERD_PACKAGE: erd_share_dir()}
     for pkg, folder in _as_mapping(path, "packages", spec.get("packages", {})).items():
@@ -281,4 +293,5 @@ def build_hand(path: Path) -> Hand:
         pad_normals=MappingProxyType(pad_normals),
         pd_overrides=MappingProxyType(gains),
         effort_source_overrides=MappingProxyType(sources),
+        floor=floor,
     )

@@ -75,6 +75,21 @@ class CollisionGeometry:
         verts = tuple((float(x), float(y), float(z)) for x, y, z in v)
         return cls("convex", (), verts, X_OG=_pose_tuple(X_OG))
 
+    def support(self, u_O: ArrayLike) -> float:
+        """How far [m] the geometry reaches along a direction u (3,) in O: the largest p·u over its points."""
+        u = np.asarray(u_O, dtype=float).reshape(3)
+        X = np.asarray(self.X_OG, dtype=float)
+        c = float(X[:3, 3] @ u)
+        v = X[:3, :3].T @ u  # u in the geometry's frame G
+        if self.kind == "box":
+            return c + 0.5 * float(np.abs(v) @ np.asarray(self.size))
+        if self.kind == "sphere":
+            return c + self.size[0] * float(np.linalg.norm(v))
+        if self.kind == "cylinder":
+            r, length = self.size
+            return c + r * float(np.hypot(v[0], v[1])) + 0.5 * length * abs(float(v[2]))
+        return c + float(np.max(np.asarray(self.vertices) @ v))
+
 
 def as_collision_geometry(obj: Any) -> CollisionGeometry | None:
     """Convert a :mod:`handplan.robot.objects` shape to a :class:`CollisionGeometry` (passes one or None through).

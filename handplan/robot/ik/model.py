@@ -354,6 +354,14 @@ class DrakeHandModel:
                     f"unknown joint {name!r} of hand {self.hand.name!r}; joints are: "
                     f"{', '.join(self.joint_names)}"
                 )
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, int | float | np.floating | np.integer)
+                or not math.isfinite(v)
+            ):
+                raise HandError(
+                    f"joint {name!r} of hand {self.hand.name!r} must be a finite number [rad] or [m], got {v!r}"
+                )
             q[self.joint_index[name]] = v
         if X_WB is not None and self.base_q.size:
             X = np.asarray(X_WB, dtype=float)

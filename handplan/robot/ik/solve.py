@@ -16,6 +16,7 @@ from handplan.robot.ik._program import _gravity_forms
 from handplan.robot.ik._restarts import DEFAULT_RESTARTS, _fit_object_pose, _place, _Search, _solve_clean
 from handplan.robot.ik._task import _angle_to_down, _Check, _check, _check_inputs, _Task
 from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, TIP_GAP_TOLERANCE_M, Clearance, tip_gaps
+from handplan.robot.ik.floor import fixed_object_reason, floor_reason, object_depth
 from handplan.robot.ik.model import DrakeHandModel
 from handplan.robot.ik.result import ATTITUDE_TOLERANCE_RAD, TIP_TOLERANCE_M, IKResult
 
@@ -101,10 +102,15 @@ def solve_ik(
             X_WO0 = X_WO0.copy()
             X_WO0[:3, 3] = np.asarray(p_WO, dtype=float).reshape(3)
         lower, upper = model.q_lower.copy(), model.q_upper.copy()
+        depth = object_depth(model, p, g)  # how far the object reaches below its origin at this attitude
         if fixed_X_WO is not None:
             lower[model.object_q] = upper[model.object_q] = model.q_full({}, X_WO=fixed_X_WO)[model.object_q]
         elif p_WO is not None:  # fixed-base hand: the object's position is given, its yaw stays free
             lower[model.object_q[4:]] = upper[model.object_q[4:]] = np.asarray(p_WO, dtype=float).reshape(3)
+        elif hand.floor is not None:  # a free object stays above the floor the base stands on
+            lower[model.object_q[6]] = max(lower[model.object_q[6]], hand.floor + depth)
+            X_WO0 = X_WO0.copy()
+            X_WO0[2, 3] = max(X_WO0[2, 3], lower[model.object_q[6]])
         task = _Task(
             fingers_t,
             targets,
@@ -119,16 +125,27 @@ def solve_ik(
             int(restarts),
             int(seed),
             None if resolves is None else int(resolves),
+            depth,
         )
         x0 = _place(model, x0, X_WO0, task)
 
-        overlap = _overlapping_tips(model, task)
-        search = _Search(False, x0, 0, "", 0) if overlap else _solve_clean(model, task, x0, collision)
+        z_fixed = (
+            float(fixed_X_WO[2, 3])
+            if fixed_X_WO is not None
+            else (None if p_WO is None else float(np.asarray(p_WO, dtype=float).reshape(3)[2]))
+        )
+        # no solve where the answer is known: tip balls inside each other, an object fixed through the floor
+        refused = _overlapping_tips(model, task) or fixed_object_reason(model, z_fixed, depth)
+        search = _Search(False, x0, 0, "", 0) if refused else _solve_clean(model, task, x0, collision)
         q = search.q
         check = search.check or _check(model, q, task)  # the verification by forward kinematics of q
         clearance = search.clearance or model.clearance(q, fingers_t)  # every pair, for the report
         success = search.ok and check.ok and clearance.clean
-        reason = overlap or ("" if success else _search_failure_reason(search, check, clearance, collision))
+        reason = refused or (
+            "" if success else search.floor or _search_failure_reason(search, check, clearance, collision)
+        )
+        if success and (below := floor_reason(model, q, depth)):
+            success, reason = False, below
         if success and model.object_geometry_ids:
             # the planned contact must be where the finger's own geometry touches: a tip sphere that sticks
             # out of the fingertip's hull touches the object where the real finger does not
