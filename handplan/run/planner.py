@@ -116,7 +116,7 @@ def plan(
             (the search passes the sampled configuration that nearly touches the contacts); joints not
             named keep their nominal values.
         ik_resolves: at most this many collision-constrained IK re-solves (None: no cap; the search passes
-            1, see :func:`~handplan.robot.ik.solve_ik`).
+            1 for a floating hand, see :func:`~handplan.robot.ik.solve_ik`).
 
     Returns:
         A :class:`~handplan.results.PlanResult` with status ok, friction_infeasible, ik_failed or

@@ -63,10 +63,12 @@ WORKSPACE_SEED = 0  # the configurations' seed: a hand's samples are the same fo
 CHUNK_CONFIGURATIONS = 2500  # candidates are made and ranked from this many configurations at a time
 DEFAULT_ORIENTATIONS = 4  # object orientations tried per configuration
 DEFAULT_IK_RESTARTS = 2  # IK restarts per candidate: a failed candidate is cheaper replaced than retried
-# Collision re-solves per candidate's IK. Of the re-solves that succeeded in 20-grasp cube searches, every
-# one was its IK's first (Dex3-1 right 3 of 116, Ability 2 of 27, Allegro 9 of 9): later ones only cost
-# time (~26 ms each; 2.9 of the Dex3's 10 s) [-]
-IK_RESOLVES = 1
+# Collision re-solves per candidate's IK on a floating hand. Of the re-solves that succeeded in 20-grasp
+# cube searches, every one was its IK's first (Dex3-1 right 3 of 116, Ability 2 of 27, Allegro 9 of 9): later
+# ones only cost time (~26 ms each; 2.9 of the Dex3's 10 s). A fixed base's program restarts land elsewhere
+# and their re-solves do succeed (UR5 + Allegro cube: 12 of 36 plans ik_failed with one, 4 of 29 without a
+# cap, and 18 instead of 20 grasps found on seed 1): no cap there [-]
+IK_RESOLVES_FLOATING = 1
 PLANS_PER_GRASP = 8  # at most this many plans per requested grasp before the search gives up [-]
 MIN_PLANS = 40  # ... but at least this many
 DIVERSITY_CONTACT_M = 0.01  # two grasps differ when some contact moved this far [m] ...
@@ -570,7 +572,7 @@ def search(
                 mu,
                 options=options,
                 q_seed=cands.q_dict(ws, i),
-                ik_resolves=IK_RESOLVES,
+                ik_resolves=IK_RESOLVES_FLOATING if hand.floating else None,
             )
         except HandplanError:  # a candidate the planner's own checks refuse is skipped, not fatal
             counts["invalid"] = counts.get("invalid", 0) + 1

@@ -61,9 +61,9 @@ def solve_ik(
         q_seed: joint name -> initial value for the first attempt (e.g. a previous solution).
         collision: also keep the hand out of the object's collision geometry (when the model has one).
         resolves: at most this many collision-constrained re-solves (~10–30 ms each) of configurations that
-            reach the contacts but penetrate, over all restarts (None: no cap). The search passes 1: on
-            the Dex3-1 and Ability hands a first re-solve that fails is nearly never followed by one that
-            succeeds, and a candidate is cheaper replaced than retried.
+            reach the contacts but penetrate, over all restarts (None: no cap). The search passes 1 for a
+            floating hand: on the Dex3-1 and Ability hands a first re-solve that fails is nearly never
+            followed by one that succeeds, and a candidate is cheaper replaced than retried.
 
     Returns:
         An :class:`IKResult`; ``success`` False with a ``reason`` when no verified solution was found.
