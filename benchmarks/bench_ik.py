@@ -35,7 +35,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from handplan.core.statics import rotation_gravity_down  # noqa: E402
 from handplan.robot import ik  # noqa: E402
 from handplan.robot.hands import hand_names, load_hand  # noqa: E402
-from handplan.robot.ik.floor import lowest_link  # noqa: E402
 
 SUCCESS_TARGET = 0.99
 MEDIAN_TARGET_S = 5e-3  # on allegro_right
@@ -60,7 +59,7 @@ def make_target(model: ik.DrakeHandModel, rng: np.random.Generator):
         q[model.hand_q] = rng.uniform(model.q_lower[model.hand_q], model.q_upper[model.hand_q])
         for i, m, mult, off in model.mimic:
             q[i] = mult * q[m] + off
-        if model.clearance(q, ()).clean and (hand.floor is None or lowest_link(model, q)[0] >= hand.floor):
+        if model.clearance(q, ()).clean:
             break  # no links inside each other, none through the floor a fixed base stands on
     tips_W = np.array([model.tip_positions_W(q, f) for f in hand.fingers])  # (n, 3)
     R_WO = random_rotation(rng)

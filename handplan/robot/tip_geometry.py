@@ -40,7 +40,6 @@ __all__ = [
     "ROUND_TIP_FRACTION",
     "TIP_EXCESS_MAX_M",
     "cap_axis",
-    "shape_points",
     "tip_excess",
     "tip_points",
 ]
@@ -74,7 +73,7 @@ def _fibonacci(k: int) -> Array:
     return np.c_[s * np.cos(a), s * np.sin(a), z]
 
 
-def shape_points(shape: Any) -> Array:
+def _shape_points(shape: Any) -> Array:
     """(m, 3) points whose convex hull bounds a Drake shape, in the geometry's frame [m]."""
     name = type(shape).__name__
     u = _fibonacci(SURFACE_POINTS)
@@ -124,7 +123,7 @@ def tip_points(model: DrakeHandModel) -> dict[str, Array]:
                     X_TG = plant.CalcRelativeTransform(model.plant_context, T, body.body_frame()).multiply(
                         inspector.GetPoseInFrame(g)
                     )
-                    P = shape_points(inspector.GetShape(g))
+                    P = _shape_points(inspector.GetShape(g))
                     if len(P):
                         pts.append(P @ X_TG.rotation().matrix().T + X_TG.translation())
                 out[f] = np.vstack(pts) if pts else np.zeros((0, 3))

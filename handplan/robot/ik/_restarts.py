@@ -24,7 +24,6 @@ from handplan.robot.ik._push import PUSH_MAX_DEPTH_M, push_out
 from handplan.robot.ik._resolve import _collision_solve
 from handplan.robot.ik._task import _Check, _check, _solve_program, _Task
 from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, Clearance
-from handplan.robot.ik.floor import floor_reason
 from handplan.robot.ik.result import PAD_ANGLE_TOLERANCE_RAD
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -113,7 +112,6 @@ class _Search:
     clearance: Clearance | None = None  # of q, when measured with every pair (the report's)
     solver: str = ""  # what produced q: REACH_SOLVER_NAME for the Jacobian stage, "" for the program's solver
     check: _Check | None = None  # q's forward-kinematics verification, when already made
-    floor: str = ""  # why a configuration clean of the object and itself was refused: through the floor
 
 
 @dataclass(frozen=True)
@@ -143,9 +141,8 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     later restart's kinematic solve lands on the same configuration again (the posture cost often draws
     restarts to one optimum), from that restart's perturbed start instead. When the re-solve fails too,
     the search goes on to its next restart. ``task.resolves`` caps the re-solves of the whole call (None:
-    no cap); past it, configurations that penetrate are only measured. On a hand with a floor, a
-    configuration that goes through it is no answer either: the search goes on (no re-solve knows the
-    floor) and, when nothing else is found, says so.
+    no cap); past it, configurations that penetrate are only measured. The floor a fixed base stands on
+    is one of the pairs measured and bounded (:class:`~handplan.robot.ik.model.DrakeHandModel`).
     """
     closest: Array | None = None
     best: tuple[float, Array, str] | None = None  # (depth [m], q, solver) of the least deep one reached
@@ -158,13 +155,6 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     seen: list[Array] = []  # configurations reached that penetrated
     used, how, reached = 0, "", 0
     resolves_left = math.inf if task.resolves is None else int(task.resolves)  # collision re-solves
-    below = ""  # why the last configuration clean of the object and itself went through the floor
-
-    def above_floor(q: Array) -> bool:
-        nonlocal below
-        why = floor_reason(model, q, task.object_depth)
-        below = why or below
-        return not why
 
     def resolve(cand: _Candidate) -> _Search | None:
         """Re-solve a Jacobian-stage configuration with its pairs bounded; the clean result or None."""
@@ -177,8 +167,7 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
         if _check(model, q_col, task).ok:
             depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
             if depth_col <= PENETRATION_TOLERANCE_M:
-                if above_floor(q_col):
-                    return _Search(True, q_col, cand.used, cand.how, reached)
+                return _Search(True, q_col, cand.used, cand.how, reached)
             if best is None or depth_col < best[0]:
                 best = (depth_col, q_col, "")
         return None
@@ -199,17 +188,14 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
         clearance = model.clearance(q, task.fingers)  # all pairs: most first solutions are the answer
         depth = clearance.depth_m
         if depth <= PENETRATION_TOLERANCE_M:
-            if above_floor(q):
-                return _Search(True, q, used, how, reached, clearance, cand.solver, cand.check)
-            continue  # clean of the object and itself, but through the floor: no re-solve knows the floor
+            return _Search(True, q, used, how, reached, clearance, cand.solver, cand.check)
         if solver == REACH_SOLVER_NAME and collision and depth <= PUSH_MAX_DEPTH_M:
             # the push first (~1 ms): out of the object with the tips kept; verified as any answer is
             q_push = push_out(model, task, q)
             if q_push is not None and (check_push := _check(model, q_push, task)).ok:
                 clearance_push = model.clearance(q_push, task.fingers)
                 if clearance_push.depth_m <= PENETRATION_TOLERANCE_M:
-                    if above_floor(q_push):
-                        return _Search(True, q_push, used, how, reached, clearance_push, solver, check_push)
+                    return _Search(True, q_push, used, how, reached, clearance_push, solver, check_push)
         if solver == REACH_SOLVER_NAME:
             if collision and not resolved_reach and depth <= SHALLOW_DEPTH_M:
                 resolved_reach = True
@@ -225,15 +211,14 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
             if _check(model, q_col, task).ok:
                 depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
                 if depth_col <= PENETRATION_TOLERANCE_M:
-                    if above_floor(q_col):
-                        return _Search(True, q_col, used, how, reached)
+                    return _Search(True, q_col, used, how, reached)
                 if depth_col < depth:
                     q, depth, solver = q_col, depth_col, ""
         if best is None or depth < best[0]:
             best = (depth, q, solver)
     if best is not None:
-        return _Search(False, best[1], used, how, reached, None, best[2], floor=below)
-    return _Search(False, x0 if closest is None else closest, used, how, 0, floor=below)
+        return _Search(False, best[1], used, how, reached, None, best[2])
+    return _Search(False, x0 if closest is None else closest, used, how, 0)
 
 
 def _candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator[_Candidate]:

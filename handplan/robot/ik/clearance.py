@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.ik.model import DrakeHandModel
 
 __all__ = [
+    "FLOOR_NAME",
     "OBJECT_NAME",
     "PENETRATION_TOLERANCE_M",
     "TIP_GAP_TOLERANCE_M",
@@ -35,6 +36,7 @@ PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deepe
 TIP_GAP_TOLERANCE_M = 1e-3
 REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
 OBJECT_NAME = "object"  # how a reason or a report names the object in a pair
+FLOOR_NAME = "floor"  # ... and the floor a fixed base stands on (hand.floor)
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,9 @@ class Clearance:
         tip_object_pair: (link, "object").
         hand_hand_m: over the checked pairs of hand geometries (see :class:`DrakeHandModel`).
         hand_hand_pair: (link, link).
+        floor_m: over the moving hand geometry and the object against the floor a fixed base stands on
+            (``hand.floor``; NaN without one).
+        floor_pair: (link or "object", "floor").
     """
 
     hand_object_m: float = math.nan
@@ -61,11 +66,17 @@ class Clearance:
     tip_object_pair: tuple[str, ...] = ()
     hand_hand_m: float = math.nan
     hand_hand_pair: tuple[str, ...] = ()
+    floor_m: float = math.nan
+    floor_pair: tuple[str, ...] = ()
 
     @property
     def depth_m(self) -> float:
         """Deepest penetration over all measured pairs [m] (≤ 0 when nothing penetrates)."""
-        d = [x for x in (self.hand_object_m, self.tip_object_m, self.hand_hand_m) if not math.isnan(x)]
+        d = [
+            x
+            for x in (self.hand_object_m, self.tip_object_m, self.hand_hand_m, self.floor_m)
+            if not math.isnan(x)
+        ]
         return -min(d, default=math.inf)
 
     @property
@@ -80,14 +91,17 @@ class Clearance:
             (self.hand_object_m, self.hand_object_pair),
             (self.tip_object_m, self.tip_object_pair),
             (self.hand_hand_m, self.hand_hand_pair),
+            (self.floor_m, self.floor_pair),
         ):
             if not math.isnan(d) and -d > PENETRATION_TOLERANCE_M:
                 a, b = pair
-                what = (
-                    f"link {a!r} {-d * 1e3:.1f} mm inside the object"
-                    if b == OBJECT_NAME
-                    else f"links {a!r} and {b!r} {-d * 1e3:.1f} mm inside each other"
-                )
+                if b == FLOOR_NAME:
+                    who = "the object" if a == OBJECT_NAME else f"link {a!r}"
+                    what = f"{who} {-d * 1e3:.1f} mm through the floor"
+                elif b == OBJECT_NAME:
+                    what = f"link {a!r} {-d * 1e3:.1f} mm inside the object"
+                else:
+                    what = f"links {a!r} and {b!r} {-d * 1e3:.1f} mm inside each other"
                 items.append((d, what))
         return "; ".join(w for _, w in sorted(items))
 
@@ -122,7 +136,7 @@ def tip_gaps(
 def measure_clearance(
     model: DrakeHandModel, q: Array, fingers: Sequence[str], max_distance: float = math.inf
 ) -> Clearance:
-    """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs).
+    """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs), floor.
 
     ``fingers`` are the contacting fingers, whose :attr:`~DrakeHandModel.tip_geometry` counts as the tips'.
     Pairs farther apart than ``max_distance`` [m] are not computed (a minimum over none is NaN): a check
@@ -132,6 +146,7 @@ def measure_clearance(
     tips = {g for f in fingers for g in model.tip_geometry[f]}
     best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M))
     expected = {"self"} if model.checked_hand_pairs else set()
+    expected |= {"floor"} if model.floor_geometry_ids else set()
     if model.object_geometry_ids:
         expected |= {"tip"} if tips else set()
         expected |= (
@@ -140,18 +155,23 @@ def measure_clearance(
     if max_distance > REPORT_NEAR_DISTANCE_M and not expected <= best.keys():
         best = _closest_pairs(model, q, tips, max_distance)
     nothing = (math.nan, ())
-    (ho, hop), (to, top), (hh, hhp) = (best.get(k, nothing) for k in ("hand", "tip", "self"))
-    return Clearance(ho, hop, to, top, hh, hhp)
+    (ho, hop), (to, top), (hh, hhp), (fl, flp) = (
+        best.get(k, nothing) for k in ("hand", "tip", "self", "floor")
+    )
+    return Clearance(ho, hop, to, top, hh, hhp, fl, flp)
 
 
 def _closest_pairs(
     model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float
 ) -> dict[str, tuple[float, tuple[str, ...]]]:
-    """Kind ("hand", "tip" or "self") -> (smallest signed distance [m], its pair) over the near pairs."""
+    """Kind ("hand", "tip", "self" or "floor") -> (smallest signed distance [m], its pair) over the near pairs."""
     obj = set(model.object_geometry_ids)
+    floor = set(model.floor_geometry_ids)
     best: dict[str, tuple[float, tuple[str, ...]]] = {}
     for a, b, d in pair_distances(model, q, max_distance):
-        if a in obj or b in obj:
+        if a in floor or b in floor:
+            kind, pair = "floor", (model.geometry_link[b if a in floor else a], FLOOR_NAME)
+        elif a in obj or b in obj:
             h = b if a in obj else a
             kind, pair = ("tip" if h in tips else "hand"), (model.geometry_link[h], OBJECT_NAME)
         else:

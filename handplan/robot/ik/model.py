@@ -24,6 +24,7 @@ from handplan.robot._mesh_copies import converted_copy
 from handplan.robot.ik._jacobian import _wxyz
 from handplan.robot.ik._program import _make_solver, _Program, build_program
 from handplan.robot.ik.clearance import (
+    FLOOR_NAME,
     OBJECT_NAME,
     Clearance,
     measure_clearance,
@@ -42,6 +43,8 @@ FREE_POSITION_BOUND_M = 10.0  # bound on free-body positions (keeps the program 
 OBJECT_BODY_MASS_KG = 0.1  # placeholder inertia of the free object body (IK is kinematic) [kg]
 OBJECT_BODY_RADIUS_M = 0.05  # placeholder inertia radius of the free object body [m]
 OBJECT_BODY_NAME = "handplan_object"
+FLOOR_SIZE_M = 20.0  # side of the floor slab (beyond any reach) [m]
+FLOOR_THICKNESS_M = 1.0  # its depth below the floor [m]
 
 
 class DrakeHandModel:
@@ -58,7 +61,9 @@ class DrakeHandModel:
         base_q: indices of the floating palm's 7 positions (quaternion wxyz, then xyz), or empty.
         object_q: indices of the object's 7 positions (quaternion wxyz, then xyz).
         separable: True when each finger can be solved on its own (fixed base, fingers share no joint).
-        geometry_link: collision geometry id -> the link it belongs to (``"object"`` for the object's).
+        geometry_link: collision geometry id -> the link it belongs to (``"object"`` for the object's,
+            ``"floor"`` for the floor's).
+        floor_geometry_ids: the floor slab's geometry (one, when ``hand.floor`` is set; else empty).
         tip_geometry: finger -> the geometry that touches the object at its contact: the tip link's, or
             the links' welded to it when it has none (finger_edu's lower link, the Panda's finger).
         excluded_hand_pairs: (link, link) pairs of hand geometries not checked against each other because
@@ -144,6 +149,20 @@ class DrakeHandModel:
                 ProximityProperties(),
             )
             self.object_geometry_ids.append(gid)
+        # The floor a fixed base stands on (hand.floor): a slab under z = floor on the world body (Drake measures
+        # no signed distance between a half space and a mesh); the bodies welded to the world (the base on
+        # it) are not checked against it, as Drake filters geometry welded together.
+        self.floor_geometry_ids: list[Any] = []
+        if hand.floor is not None:
+            self.floor_geometry_ids.append(
+                plant.RegisterCollisionGeometry(
+                    plant.world_body(),
+                    RigidTransform([0.0, 0.0, float(hand.floor) - 0.5 * FLOOR_THICKNESS_M]),
+                    Box(FLOOR_SIZE_M, FLOOR_SIZE_M, FLOOR_THICKNESS_M),
+                    FLOOR_NAME,
+                    ProximityProperties(),
+                )
+            )
         plant.Finalize()
         self.diagram = builder.Build()
         self.plant, self.scene_graph = plant, scene_graph
@@ -242,6 +261,8 @@ class DrakeHandModel:
         }
         for g in self.object_geometry_ids:
             self.geometry_link[g] = OBJECT_NAME
+        for g in self.floor_geometry_ids:
+            self.geometry_link[g] = FLOOR_NAME
         # The geometry that must touch the object at a contact: the tip body's, or, when the tip frame's
         # body has none (finger_edu: the tip is part of the lower link's mesh), that of the bodies welded
         # to it.

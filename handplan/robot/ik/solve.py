@@ -16,7 +16,7 @@ from handplan.robot.ik._program import _gravity_forms
 from handplan.robot.ik._restarts import DEFAULT_RESTARTS, _fit_object_pose, _place, _Search, _solve_clean
 from handplan.robot.ik._task import _angle_to_down, _Check, _check, _check_inputs, _Task
 from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, TIP_GAP_TOLERANCE_M, Clearance, tip_gaps
-from handplan.robot.ik.floor import fixed_object_reason, floor_reason, object_depth
+from handplan.robot.ik.floor import fixed_object_reason, object_depth
 from handplan.robot.ik.model import DrakeHandModel
 from handplan.robot.ik.result import ATTITUDE_TOLERANCE_RAD, TIP_TOLERANCE_M, IKResult
 
@@ -125,7 +125,6 @@ def solve_ik(
             int(restarts),
             int(seed),
             None if resolves is None else int(resolves),
-            depth,
         )
         x0 = _place(model, x0, X_WO0, task)
 
@@ -141,11 +140,7 @@ def solve_ik(
         check = search.check or _check(model, q, task)  # the verification by forward kinematics of q
         clearance = search.clearance or model.clearance(q, fingers_t)  # every pair, for the report
         success = search.ok and check.ok and clearance.clean
-        reason = refused or (
-            "" if success else search.floor or _search_failure_reason(search, check, clearance, collision)
-        )
-        if success and (below := floor_reason(model, q, depth)):
-            success, reason = False, below
+        reason = refused or ("" if success else _search_failure_reason(search, check, clearance, collision))
         if success and model.object_geometry_ids:
             # the planned contact must be where the finger's own geometry touches: a tip sphere that sticks
             # out of the fingertip's hull touches the object where the real finger does not
