@@ -680,9 +680,10 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
     """(M,) the smallest signed distance [m] of each candidate's sampled configuration.
 
     Its links (the tips of the candidate's fingers left out: they must touch) against the object and against
-    each other, and they and the object against the floor a fixed base stands on. The object sits at the
-    candidate's ``X_BO``. Uses the Drake model :func:`handplan.robot.ik.get_hand_model` builds for the
-    planner.
+    each other; not the floor a fixed base stands on, out of which IK lifts the object and moves the links
+    (with it counted, UR5 + Allegro cube searches ran out of candidates: 19 of 20 grasps). The object sits
+    at the candidate's ``X_BO``. Uses the Drake model :func:`handplan.robot.ik.get_hand_model` builds for
+    the planner.
 
     Args:
         model: a :class:`handplan.robot.ik.DrakeHandModel` with the object's collision geometry.
@@ -701,6 +702,6 @@ def sample_clearance(model: Any, ws: Workspace, cands: CandidateSet, X_WB: Array
         for m in range(len(cands)):
             q = model.q_full(cands.q_dict(ws, m), X_WB=X_WB, X_WO=X_WB @ cands.X_BO[m])
             c = model.clearance(q, cands.fingers, max_distance=CLEARANCE_QUERY_M)
-            d = [x for x in (c.hand_object_m, c.hand_hand_m, c.floor_m) if not math.isnan(x)]
+            d = [x for x in (c.hand_object_m, c.hand_hand_m) if not math.isnan(x)]
             out[m] = min(d, default=math.inf)
     return out
