@@ -278,18 +278,23 @@ def _coal_distances(hand, model, res, geometry):
     return obj, min(ch.self_distances(qv, X_WB))[0]
 
 
+def _box_grasp():
+    """Thumb against three fingers on a 6 × 14 × 8 cm box (Allegro right): hand, box, model, p, n, g."""
+    hand = load_hand("allegro_right")
+    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
+    model = ik.get_hand_model(hand, box)
+    p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
+    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
+    return hand, box, model, p, n, np.array([0.0, 0.0, -1.0])
+
+
 def test_collision_free_grasp_of_a_box():
     """Thumb against three fingers on a box: unconstrained solves leave a link inside; the re-solve does not.
 
     With collision=False (no constrained re-solves) every restart's solution penetrates, and the result
     says so instead of returning one; with collision=True the re-solve finds a clean grasp.
     """
-    hand = load_hand("allegro_right")
-    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
-    model = ik.get_hand_model(hand, box)
-    p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
-    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
-    g = np.array([0.0, 0.0, -1.0])
+    hand, box, model, p, n, g = _box_grasp()
     free = ik.solve_ik(model, p, n, g, collision=False, restarts=4)
     res = ik.solve_ik(model, p, n, g, collision=True)
     assert res.success and res.collision_checked, res.reason
@@ -649,12 +654,7 @@ def test_a_penetrating_jacobian_answer_goes_to_the_collision_resolve(monkeypatch
     (coal and Pinocchio agree), and without the push the program's re-solve returns a clean one."""
     from handplan.robot.ik import _restarts
 
-    hand = load_hand("allegro_right")
-    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
-    model = ik.get_hand_model(hand, box)
-    p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
-    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
-    g = np.array([0.0, 0.0, -1.0])
+    hand, box, model, p, n, g = _box_grasp()
     free = ik.solve_ik(model, p, n, g, collision=False, restarts=3)  # the stage's starts only
     assert not free.success and free.solver == ik.REACH_SOLVER_NAME
     errs, _ = independent_check(hand, free, p, n, g)
@@ -681,12 +681,7 @@ def test_the_resolve_cap_bounds_the_collision_resolves(monkeypatch):
     solved clean (the search passes 1). A cap never turns a penetrating configuration into an answer."""
     from handplan.robot.ik import _restarts
 
-    hand = load_hand("allegro_right")
-    box = ik.CollisionGeometry.box(0.06, 0.14, 0.08)
-    model = ik.get_hand_model(hand, box)
-    p = np.array([[-0.03, 0.0, 0.0], [0.03, 0.045, 0.0], [0.03, 0.0, 0.0], [0.03, -0.045, 0.0]])
-    n = np.array([[-1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
-    g = np.array([0.0, 0.0, -1.0])
+    hand, box, model, p, n, g = _box_grasp()
     monkeypatch.setattr(_restarts, "PUSH_MAX_DEPTH_M", -1.0)
     calls = []
     real = _restarts._collision_solve

@@ -63,18 +63,10 @@ def test_matches_drake_gravity_and_jacobians(name):
             assert res.wrist_wrench_W is None
 
 
-@pytest.mark.parametrize("name", ["allegro_right", "panda", "ability_left"])
-def test_many_force_sets_match_drake_one_by_one(name):
-    """hold_torques_many (the disturbance check's 26 pushes on one configuration): each set's torques are
-    Drake's g(q) + Σ J_iᵀ f_i for that set, actuator sums included."""
+def _drake_gravity_and_jacobians(hand, m, q, p_TC):
+    """Drake's gravity torques g(q) (nv,) and each finger's translational Jacobian at p_TC (3, nv), in W."""
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    rng = np.random.default_rng(5)
-    hand, m, q, qd, X_WB = _random_state(name, rng)
-    n = len(hand.fingers)
-    F = rng.normal(size=(4, n, 3)) * 3.0
-    p_TC = rng.normal(size=(n, 3)) * 0.01
-    many = torques.hold_torques_many(hand, qd, X_WB, F, p_TC)
     plant, ctx = m.plant, m.plant_context
     m.set_q(q)
     W = plant.world_frame()
@@ -82,7 +74,21 @@ def test_many_force_sets_match_drake_one_by_one(name):
         plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, m.tip_frames[f], p_TC[i], W, W)
         for i, f in enumerate(hand.fingers)
     ]
-    g = -plant.CalcGravityGeneralizedForces(ctx)
+    return -plant.CalcGravityGeneralizedForces(ctx), Js
+
+
+@pytest.mark.parametrize("name", ["allegro_right", "panda", "ability_left"])
+def test_many_force_sets_match_drake_one_by_one(name):
+    """hold_torques_many (the disturbance check's 26 pushes on one configuration): each set's torques are
+    Drake's g(q) + Σ J_iᵀ f_i for that set, actuator sums included."""
+    rng = np.random.default_rng(5)
+    hand, m, q, qd, X_WB = _random_state(name, rng)
+    n = len(hand.fingers)
+    F = rng.normal(size=(4, n, 3)) * 3.0
+    p_TC = rng.normal(size=(n, 3)) * 0.01
+    many = torques.hold_torques_many(hand, qd, X_WB, F, p_TC)
+    plant = m.plant
+    g, Js = _drake_gravity_and_jacobians(hand, m, q, p_TC)
     assert len(many) == len(F)
     for res, f_W in zip(many, F, strict=True):
         tau = g + sum(J.T @ f for J, f in zip(Js, f_W, strict=True))
@@ -99,8 +105,6 @@ def test_actuator_loads_are_drakes_torques_summed_over_mimic_followers(name):
     """actuator_loads_many (the search's torque screen and the disturbance check): each actuator carries
     Drake's g(q) + Σ J_iᵀ f_i at its joint plus k times its mimic followers'; usage against the summed
     limits, as hold_torques reports it (the Panda's and the Ability's mimic joints)."""
-    from pydrake.multibody.tree import JacobianWrtVariable
-
     rng = np.random.default_rng(11)
     hand, m, q, qd, X_WB = _random_state(name, rng)
     n = len(hand.fingers)
@@ -108,14 +112,8 @@ def test_actuator_loads_are_drakes_torques_summed_over_mimic_followers(name):
     p_TC = rng.normal(size=(n, 3)) * 0.01
     overrides = {hand.joint_names[0]: 0.05}
     loads = torques.actuator_loads_many(hand, qd, X_WB, F, p_TC, effort_limits=overrides)
-    plant, ctx = m.plant, m.plant_context
-    m.set_q(q)
-    W = plant.world_frame()
-    Js = [
-        plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, m.tip_frames[f], p_TC[i], W, W)
-        for i, f in enumerate(hand.fingers)
-    ]
-    g = -plant.CalcGravityGeneralizedForces(ctx)
+    plant = m.plant
+    g, Js = _drake_gravity_and_jacobians(hand, m, q, p_TC)
     followers = {}
     for j in hand.joints:
         if j.mimic is not None:

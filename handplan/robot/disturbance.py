@@ -110,6 +110,13 @@ class DisturbanceCheck:
         }
 
 
+def _loads_W(grasp: Grasp, force_N: float, U: Array) -> tuple[Array, NDArray[np.int64]]:
+    """(k, 3) the weight and a push of ``force_N`` [N] along each direction U (k, 3), in W; the rows with a load."""
+    weight_W = np.array([0.0, 0.0, -grasp.mass * grasp.gravity])  # the object's weight in W [N]
+    load_W = weight_W + force_N * U  # (k, 3) weight and push together [N]
+    return load_W, np.flatnonzero(np.linalg.norm(load_W, axis=1) >= LOAD_FLOOR_N)
+
+
 def push_forces(
     grasp: Grasp,
     R_WO: ArrayLike,
@@ -140,9 +147,7 @@ def push_forces(
     """
     R = np.asarray(R_WO, dtype=float)
     U = DISTURBANCE_DIRECTIONS_W if directions_W is None else np.asarray(directions_W, dtype=float)
-    weight_W = np.array([0.0, 0.0, -grasp.mass * grasp.gravity])  # the object's weight in W [N]
-    load_W = weight_W + force_N * U  # (k, 3) weight and push together [N]
-    held = np.flatnonzero(np.linalg.norm(load_W, axis=1) >= LOAD_FLOOR_N)
+    load_W, held = _loads_W(grasp, force_N, U)
     out: list[Any] = [None] * len(U)
     if held.size:
         sols = solve_loads(
@@ -173,13 +178,16 @@ def resisted_pushes(
     :func:`pushes_resisted`.
     """
     R = np.asarray(R_WO, dtype=float)
-    weight_W = np.array([0.0, 0.0, -grasp.mass * grasp.gravity])
-    load_W = weight_W + force_N * DISTURBANCE_DIRECTIONS_W
-    load_W = load_W[np.linalg.norm(load_W, axis=1) >= LOAD_FLOOR_N]
-    if not len(load_W):
+    load_W, held = _loads_W(grasp, force_N, DISTURBANCE_DIRECTIONS_W)
+    if not held.size:
         return []
     sols = solve_loads(
-        grasp, load_W @ R, mu, max_normal_force, min_normal_force=min_normal_force, stop_at_infeasible=True
+        grasp,
+        load_W[held] @ R,
+        mu,
+        max_normal_force,
+        min_normal_force=min_normal_force,
+        stop_at_infeasible=True,
     )
     if not pushes_resisted(sols):
         return None
