@@ -306,6 +306,14 @@ def read_json(path: str | Path, what: str) -> Any:
         return json.loads(path.read_text())
     except FileNotFoundError:
         raise JobError(f"{what} {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise JobError(
+            f"{what} {str(path)!r} is a folder; give the file in it (e.g. {str(path / 'result.json')!r})"
+        ) from None
+    except OSError as e:
+        raise JobError(f"{what} {str(path)!r} cannot be read: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise JobError(f"{what} {str(path)!r} is not a text (JSON) file") from None
     except json.JSONDecodeError as e:
         raise JobError(f"{what} {str(path)!r} is not valid JSON: {e}") from None
 

@@ -6,6 +6,7 @@ lose a contact. :func:`load_yaml` rejects it and names both lines.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
@@ -36,6 +37,13 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
 
 
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+# YAML 1.2 (and JSON) numbers such as 2e-1 or 1E5: PyYAML's YAML 1.1 rules read them as strings, so a job
+# file's "mass: 2e-1" was refused while the same job as a JSON line was accepted.
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 
 def load_yaml(text: str, source: str = "<string>", error: type[HandplanError] = JobError) -> Any:
@@ -54,4 +62,7 @@ def load_yaml(text: str, source: str = "<string>", error: type[HandplanError] = 
             "each key, and each finger, may appear once"
         ) from None
     except yaml.YAMLError as e:
-        raise error(f"{source} is not valid YAML: {e}") from None
+        mark = getattr(e, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        what = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise error(f"{source} is not valid YAML{where}: {what}") from None

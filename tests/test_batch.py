@@ -251,6 +251,28 @@ def test_bad_jobs_get_error_records_and_the_rest_are_planned(tmp_path):
     assert again.already_done == 9 and again.written == 0 and out.read_bytes() == before
 
 
+def test_an_id_of_the_reserved_line_form_is_refused_so_ids_stay_unique_and_resume_works(tmp_path):
+    """Line 3 is not JSON (its record is line:3) and line 4 names itself "line:3": once both were written
+    with one id, the reader dropped one and the same command then stopped with a mismatch. The job with a
+    reserved id is an error record of its own line; every id is written once; a re-run appends nothing."""
+    taken = dict(cube_job(1), id="line:3")
+    path = write_jsonl(tmp_path / "jobs.jsonl", [cube_job(0)], ("", "{torn", json.dumps(taken)))
+    out = tmp_path / "results.jsonl"
+    summary = run_batch(path, out, workers=1)
+    assert summary.exit_code == 0, summary.format()
+    keys = [json.loads(line)["id"] for line in lines_of(out)]
+    assert sorted(keys) == ["cube-000", "line:3", "line:4"]
+    records = read_results(out)
+    assert "not valid JSON" in records["line:3"]["result"]["reason"]
+    assert (
+        "reserved" in records["line:4"]["result"]["reason"]
+        and "'line:3'" in records["line:4"]["result"]["reason"]
+    )
+    before = out.read_bytes()
+    again = run_batch(path, out, workers=1)
+    assert again.exit_code == 0 and again.written == 0 and out.read_bytes() == before
+
+
 def test_results_agree_with_planning_in_this_process(tmp_path):
     """A batch returns what plan_job returns here: same status, attitude and (seeded IK) joints."""
     jobs = [cube_job(i) for i in range(4)]

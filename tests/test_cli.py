@@ -399,6 +399,61 @@ def test_mesh_of_random_bytes_names_the_file_and_the_formats(tmp_path):
     assert "charset" not in p.stderr and "No module" not in p.stderr
 
 
+@pytest.mark.parametrize(
+    ("vertices", "needle"),
+    [
+        ("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0.05 0.05 0\n", "is flat"),
+        ("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv nan 0 0.05\n", "NaN or infinite"),
+    ],
+    ids=["flat", "nan-vertex"],
+)
+def test_a_mesh_without_a_body_is_refused_naming_the_file(tmp_path, vertices, needle):
+    """A flat mesh and one with a NaN vertex (given a com, so no watertightness check stops them first) once
+    reached qhull and ended as an internal error (exit 1)."""
+    mesh = tmp_path / "thing.obj"
+    mesh.write_text(vertices + "f 1 2 3\nf 2 4 3\nf 1 2 4\nf 1 3 4\n")
+    job = tmp_path / "job.yaml"
+    job.write_text(
+        JOB.replace(
+            "{shape: box, size: [0.06, 0.06, 0.06], mass: 0.2}",
+            "{shape: mesh, file: thing.obj, mass: 0.2, com: [0.01, 0.01, 0.0]}",
+        )
+    )
+    p = run("plan", str(job), "--out", str(tmp_path / "out"), "--no-html")
+    assert_clean_exit_2(p, str(mesh), needle)
+
+
+def test_simulate_given_a_folder_or_an_out_that_is_a_file_exits_2(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB + "friction: 0.8\n")
+    out = tmp_path / "plan"
+    assert main(["plan", str(job), "--out", str(out), "--no-html", "--quiet"]) == EXIT_OK
+    p = run("simulate", str(out), "--out", str(tmp_path / "sim"))
+    assert_clean_exit_2(p, str(out), "is a folder", "result.json")
+    taken = tmp_path / "a_file"
+    taken.write_text("")
+    p = run("simulate", str(out / "result.json"), "--out", str(taken), "--tests", "hold")
+    assert_clean_exit_2(p, str(taken), "is a file")
+
+
+def test_yaml_numbers_with_an_exponent_are_numbers_as_in_json(tmp_path):
+    """PyYAML reads 2e-1 as a string (YAML 1.1); the same job as a JSON line was accepted."""
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.replace("mass: 0.2", "mass: 2e-1") + "friction: 8E-1\n")
+    out = tmp_path / "out"
+    assert main(["plan", str(job), "--out", str(out), "--no-html", "--quiet"]) == EXIT_OK
+    result = json.loads((out / "result.json").read_text())
+    assert result["object"]["mass"] == pytest.approx(0.2) and result["mu"] == pytest.approx(0.8)
+
+
+def test_batch_of_one_yaml_job_file_exits_2_saying_what_a_batch_reads(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB)
+    p = run("batch", str(job), "--out", str(tmp_path / "r.jsonl"))
+    assert_clean_exit_2(p, str(job), "one YAML job file", "folder")
+    assert not (tmp_path / "r.jsonl").exists()
+
+
 def test_com_outside_the_object_is_reported_as_a_com_problem(tmp_path):
     job = tmp_path / "job.yaml"
     job.write_text(JOB.replace("mass: 0.2}", "mass: 0.2, com: [0.2, 0.0, 0.0]}"))

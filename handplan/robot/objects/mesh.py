@@ -30,6 +30,9 @@ DEGENERATE_AREA = 1e-18  # [m²] triangles with a smaller area are dropped from 
 _MESH_KEYS = ("shape", "file", "mass", "scale", "com")  # the keys of a mesh's job-file dict
 
 
+FLAT_RATIO = 1e-9  # a mesh whose vertex cloud is this much thinner than it is long is flat (no volume) [-]
+
+
 @dataclass(frozen=True, eq=False)
 class Mesh(Shape):
     """A solid bounded by a triangle mesh file (OBJ, STL, PLY, ... anything trimesh loads).
@@ -88,7 +91,7 @@ class Mesh(Shape):
                 f"{accepted} (by file suffix)"
             )
         try:
-            mesh = trimesh.load(path, force="mesh", process=True)
+            mesh = trimesh.load(path, force="mesh", process=False)  # processing drops non-finite vertices
         except Exception as exc:  # trimesh raises many types for unreadable files
             # Bytes that are neither binary nor text mesh data end in a decoding error, or in trimesh
             # reaching for an optional charset detector: say what is wrong with the file, not that.
@@ -100,12 +103,26 @@ class Mesh(Shape):
             ) from None
         if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
             raise ObjectError(f"mesh file {str(path)!r} contains no triangles; a triangle mesh is required")
+        if not np.all(np.isfinite(mesh.vertices)):
+            bad = int(np.count_nonzero(~np.isfinite(np.asarray(mesh.vertices)).all(axis=1)))
+            raise ObjectError(
+                f"mesh file {str(path)!r} has {bad} vertex(es) with a NaN or infinite coordinate; every vertex "
+                "must be finite"
+            )
         mesh = mesh.copy()
+        mesh.process()  # as trimesh.load(process=True): duplicate vertices merged
         mesh.apply_scale(self.scale)
         mesh.update_faces(mesh.area_faces > DEGENERATE_AREA)
         mesh.remove_unreferenced_vertices()
         if len(mesh.faces) == 0:
             raise ObjectError(f"mesh file {str(path)!r} has only degenerate (zero-area) triangles")
+        V = np.asarray(mesh.vertices)
+        spread = np.linalg.svd(V - V.mean(axis=0), compute_uv=False)  # (3,) extents of the vertex cloud
+        if spread[2] <= FLAT_RATIO * spread[0]:
+            raise ObjectError(
+                f"mesh file {str(path)!r} is flat (all its vertices lie in one plane, or on one line): a grasped "
+                "object needs a body with volume"
+            )
         if mesh.is_watertight and mesh.volume < 0.0:
             mesh.invert()  # inward-facing triangles: make the normals point out
         object.__setattr__(self, "_mesh", mesh)

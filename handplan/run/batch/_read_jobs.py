@@ -87,6 +87,19 @@ def _read_jsonl(path: Path) -> list[BatchJob]:
                 entries.append(BatchJob(fallback, source, error=f"{source} {why}", fingerprint=fingerprint))
                 continue
             key = str(raw_id)
+            if key.startswith(LINE_KEY_PREFIX):
+                entries.append(
+                    BatchJob(
+                        fallback,
+                        source,
+                        error=(
+                            f"{source} has id {key!r}: ids starting with {LINE_KEY_PREFIX!r} are reserved for "
+                            "the records of lines without a usable id; choose another id"
+                        ),
+                        fingerprint=fingerprint,
+                    )
+                )
+                continue
             if key in first_line:
                 entries.append(
                     BatchJob(
@@ -164,7 +177,8 @@ def read_jobs(source: str | Path) -> list[BatchJob]:
     same id is kept.
 
     Raises:
-        JobError: ``source`` does not exist, or is a folder with no ``*.yaml``/``*.yml`` files.
+        JobError: ``source`` does not exist, is a folder with no ``*.yaml``/``*.yml`` files, or is one such
+            file (a batch of one job is a folder of one file).
     """
     path = Path(source)
     try:
@@ -176,6 +190,11 @@ def read_jobs(source: str | Path) -> list[BatchJob]:
         if not path.exists():
             raise JobError(
                 f"jobs {str(path)!r} do not exist; give a JSONL file or a folder of YAML job files"
+            )
+        if path.suffix.lower() in JOB_FILE_SUFFIXES:
+            raise JobError(
+                f"jobs {str(path)!r} is one YAML job file; a batch reads a JSONL file (one job a line) or a "
+                "folder of YAML job files: put it in a folder, or run it with `handplan plan` / `handplan search`"
             )
         return _read_jsonl(path)
     except OSError as e:
