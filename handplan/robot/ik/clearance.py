@@ -56,7 +56,7 @@ class Clearance:
         hand_hand_m: over the checked pairs of hand geometries (see :class:`DrakeHandModel`).
         hand_hand_pair: (link, link).
         floor_m: over the moving hand geometry and the object against the floor a fixed base stands on
-            (``hand.floor``; NaN without one).
+            (``hand.floor``; NaN without one, or when nothing is within the report's near distance).
         floor_pair: (link or "object", "floor").
     """
 
@@ -145,8 +145,8 @@ def measure_clearance(
     """
     tips = {g for f in fingers for g in model.tip_geometry[f]}
     best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M))
+    # the kinds a report needs even when far (the floor's only when near: what matters is whether it is crossed)
     expected = {"self"} if model.checked_hand_pairs else set()
-    expected |= {"floor"} if model.floor_geometry_ids else set()
     if model.object_geometry_ids:
         expected |= {"tip"} if tips else set()
         expected |= (
