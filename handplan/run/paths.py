@@ -12,7 +12,7 @@ from pathlib import Path
 
 from handplan.errors import JobError
 
-__all__ = ["os_error_reason", "writable_file", "writable_folder"]
+__all__ = ["folder_path", "os_error_reason", "writable_file", "writable_folder"]
 
 
 def os_error_reason(exc: OSError, path: str | Path) -> str:
@@ -49,6 +49,24 @@ def _make_folder(folder: Path, what: str, path: Path) -> None:
         raise JobError(
             f"{what} {str(path)!r}: cannot write into {str(folder)!r}: {e.strerror or e}"
         ) from None
+
+
+def folder_path(path: str | Path, what: str) -> Path:
+    """Check, creating nothing, that ``path`` can become a folder: not a file, not under one.
+
+    For a command that validates the rest of its input before it makes its output folder
+    (:func:`writable_folder` then creates it).
+
+    Raises:
+        JobError: ``path`` is a file or lies under one.
+    """
+    path = Path(path)
+    above = _file_above(path)
+    if above == path:
+        raise JobError(f"{what} {str(path)!r} is a file; give a folder")
+    if above is not None:
+        raise JobError(f"{what} {str(path)!r}: {str(above)!r} is a file, not a folder")
+    return path
 
 
 def writable_folder(path: str | Path, what: str) -> Path:

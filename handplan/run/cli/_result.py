@@ -8,7 +8,7 @@ from typing import Any
 
 from handplan.errors import JobError
 from handplan.run.cli._exit_codes import EXIT_OK, EXIT_PLAN_FAILED
-from handplan.run.paths import writable_folder
+from handplan.run.paths import folder_path, writable_folder
 
 
 def cmd_view(args: argparse.Namespace) -> int:
@@ -43,9 +43,9 @@ def _simulate_carry(args: argparse.Namespace) -> int:
             f"transport file {args.result!r} is not an ok carry of two or more samples: nothing to simulate"
         )
     plan = read_result(Path(args.result).with_name("result.json"))
-    out = writable_folder(Path(args.out), "--out")
+    folder_path(args.out, "--out")
     sim = simulate_carry(plan, data["waypoints"], mu=args.mu)
-    path = write_simulation(sim, out / "simulation.json")
+    path = write_simulation(sim, writable_folder(args.out, "--out") / "simulation.json")
     t = sim.tests[0]
     print(
         f"carry: {'pass' if sim.passed else 'FAIL'} — the object moved up to {t.max_drift_mm:.3f} mm and "
@@ -61,10 +61,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if Path(args.result).name == "transport.json":
         return _simulate_carry(args)
     result = read_result(args.result)
-    out = writable_folder(Path(args.out), "--out")
+    folder_path(args.out, "--out")  # made once the simulation has run: bad tests leave nothing behind
     tests = [t.strip() for t in args.tests.split(",") if t.strip()]
     options: dict[str, Any] = {} if args.duration is None else {"duration_s": args.duration}
     sim = simulate(result, tests, mu=args.mu, contact=args.contact, **options)
+    out = writable_folder(args.out, "--out")
     path = write_simulation(sim, out / "simulation.json")
     written = [path]
     if not args.no_html:  # the plan's report with the simulation's section
