@@ -101,7 +101,7 @@ class CoalHand:
         """(distance [m], link): the moving geometry's (not on the universe joint) least signed distance above
         the plane z = floor, coal's half space {z ≤ floor}."""
         X = self.placements(qv, X_WB)
-        ground, X_I = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(floor)), coal.Transform3s()
+        ground, X_I = _ground(floor)
         g = self.geom.geometryObjects
         return min(
             (self._distance(g[i].geometry, X[i], ground, X_I), self.link(i))
@@ -173,13 +173,17 @@ def floor_distances(result: PlanResult, floor: float) -> tuple[float, str, float
     ch = coal_hand(result.hand)
     X_WB = np.asarray(result.X_WB, dtype=float)
     d_hand, link = ch.floor_distance(ch.q_vector(result.q, X_WB), X_WB, floor)
-    ground, X_I = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(floor)), coal.Transform3s()
     if result.object["shape"] not in ("box", "sphere", "cylinder"):
         return d_hand, link, None
     shape, X_OG = object_shape(result.object)
     X_WG = np.asarray(result.X_WO, dtype=float) @ X_OG
-    d_obj = ch._distance(shape, coal.Transform3s(X_WG[:3, :3], X_WG[:3, 3]), ground, X_I)
+    d_obj = ch._distance(shape, coal.Transform3s(X_WG[:3, :3], X_WG[:3, 3]), *_ground(floor))
     return d_hand, link, d_obj
+
+
+def _ground(floor: float) -> tuple[coal.Halfspace, coal.Transform3s]:
+    """The floor as coal's half space {z ≤ floor}, and its (identity) pose."""
+    return coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(floor)), coal.Transform3s()
 
 
 def sphere_grasps(

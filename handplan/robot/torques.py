@@ -304,7 +304,8 @@ def hold_torques_many(
     """
     pm, g, tau_c, limit = _generalized_forces(hand, q, X_WB, f_W, p_TC, fingers, gravity, effort_limits)
     R_WB = np.asarray(X_WB, dtype=float)[:3, :3]
-    return [_torque_result(hand, pm, g + t, g, limit, R_WB) for t in tau_c]
+    A, lim = pm.actuator_map(limit)
+    return [_torque_result(hand, pm, g + t, g, limit, R_WB, A, lim) for t in tau_c]
 
 
 @dataclass(frozen=True)
@@ -412,15 +413,25 @@ def _generalized_forces(
 
 
 def _torque_result(
-    hand: Hand, pm: PinocchioHandModel, tau: Array, g: Array, limit: dict[str, float], R_WB: Array
+    hand: Hand,
+    pm: PinocchioHandModel,
+    tau: Array,
+    g: Array,
+    limit: dict[str, float],
+    R_WB: Array,
+    A: Array,
+    lim: Array,
 ) -> TorqueResult:
-    """The :class:`TorqueResult` of generalized forces tau (nv,) with gravity part g (nv,)."""
+    """The :class:`TorqueResult` of generalized forces tau (nv,) with gravity part g (nv,).
+
+    ``A``, ``lim``: :meth:`PinocchioHandModel.actuator_map` of ``limit``.
+    """
     names = pm.joint_names
     torque = {j: float(tau[pm.idx_v[j]]) for j in names}
     g_q = {j: float(g[pm.idx_v[j]]) for j in names}
     acts = pm.actuators
-    a_tau = {a: torque[a] + sum(k * torque[f] for f, k in pm.couplings.get(a, ())) for a in acts}
-    a_lim = {a: limit[a] + sum(abs(k) * limit[f] for f, k in pm.couplings.get(a, ())) for a in acts}
+    a_tau = dict(zip(acts, (A @ tau).tolist(), strict=True))
+    a_lim = dict(zip(acts, lim.tolist(), strict=True))
     margin = {a: a_lim[a] - abs(a_tau[a]) for a in acts}
     usage = {a: (abs(a_tau[a]) / a_lim[a] if a_lim[a] > 0 else math.inf) for a in acts}
     worst = max(acts, key=usage.__getitem__) if acts else ""

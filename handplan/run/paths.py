@@ -79,9 +79,7 @@ def writable_folder(path: str | Path, what: str) -> Path:
     Raises:
         JobError: ``path`` is a file, lies under a file, or cannot be created or written.
     """
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise JobError(f"{what} {str(path)!r} is a file; give a folder")
+    path = folder_path(path, what)
     _make_folder(path, what, path)
     return path
 

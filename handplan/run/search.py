@@ -493,12 +493,13 @@ def search(
         return epsilon_quality(grasp, mu_plan, k=CLOSURE_PYRAMID_EDGES).force_closure
 
     def _screen(cands: Any, i: int) -> str:
-        """The margin a candidate cannot meet before IK ("" when none): its plan's first step, and the push.
+        """The margin a candidate cannot meet before IK ("" when none): its plan's first step, the push, torques.
 
         Friction: some attitude gives forces inside the margined cones (what plan() finds first). Push: at that
         attitude, with the hand's yaw not yet known (yaw 0 taken; the 26 directions leave no horizontal push
-        more than 22.5° from one of them), forces in the same cones resist the disturbance. plan() checks the
-        push again after IK, with the real yaw and the joints' limits.
+        more than 22.5° from one of them), forces in the same cones resist the disturbance. Torques (a floating
+        hand): the hold's and the pushes' forces within SCREEN_TORQUE_USAGE of the joints' limits at the sampled
+        configuration. plan() checks the push and the torques again after IK, with the real yaw and joints.
         """
         try:
             grasp = Grasp(cands.p_OC[i] - com_O, cands.n_O[i], mass=shape.mass)

@@ -133,7 +133,7 @@ def build_hand(path: Path) -> Hand:
         floor = _as_number(path, "floor", spec["floor"])
         if not math.isfinite(floor):
             raise HandError(f"hand spec {path}: 'floor' must be a finite height [m] in W, got {floor!r}")
-        if not base == "fixed":
+        if base != "fixed":
             raise HandError(
                 f"hand spec {path}: 'floor' ({floor!r} m) is for a fixed base standing on it (an arena, a "
                 "table); a floating hand has none: drop it"

@@ -77,9 +77,6 @@ class _Task:
     restarts: int
     seed: int  # of solve_ik's restarts: the program's draw from default_rng(seed), the Jacobian stage's
     resolves: int | None = None  # collision re-solves allowed (None: one per configuration that penetrates)
-    object_depth: float = (
-        0.0  # how far the object reaches below its origin at this attitude [m] (the floor's)
-    )
     _rng: np.random.Generator | None = None
 
     @property
