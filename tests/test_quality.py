@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from handplan.core.friction import solve_contact_forces
-from handplan.core.quality import epsilon_quality, primitive_wrenches, weight_margin
+from handplan.core.quality import epsilon_quality, force_closure, primitive_wrenches, weight_margin
 from handplan.core.statics import Grasp
 from handplan.errors import GraspError
 
@@ -77,6 +79,87 @@ def test_epsilon_3d_is_the_least_support_value() -> None:
     assert epsilon_quality(scaled, 0.6, k=8).epsilon == pytest.approx(q.epsilon, rel=1e-9)
 
 
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(2, 5), mu=st.floats(0.0, 1.5), k=st.integers(3, 8))
+def test_force_closure_agrees_with_the_hull(seed: int, n: int, mu: float, k: int) -> None:
+    """The hull-free test (non-negative least squares) and ε's convex hull decide force closure alike.
+
+    Random contacts about a sphere with normals tilted up to ~60° from radial: in and out of closure. Where
+    they are in closure, a random wrench direction u has a primitive wrench on its positive side (the
+    hull contains a ball about the origin); out of it, qhull's ε is 0.
+    """
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    nrm = d + rng.normal(scale=0.5, size=(n, 3))
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    try:
+        grasp = Grasp(0.04 * d + rng.normal(scale=0.01, size=(n, 3)), nrm, mass=0.2)
+        q = epsilon_quality(grasp, mu, k=k)
+    except GraspError:  # a normal pointing into the object from its contact: no grasp to test
+        return
+    closed = force_closure(grasp, mu, k)
+    if 0.0 < q.epsilon < 1e-7:  # at the boundary the two tolerances may differ
+        return
+    assert closed == q.force_closure
+    if closed:
+        w = primitive_wrenches(grasp, mu, k, q.length_scale_m)
+        u = rng.normal(size=(50, 6))
+        assert ((u @ w.T).max(axis=1) > 0.0).all()
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(3, 5),
+    box=st.booleans(),
+    mu=st.sampled_from([0.3, 0.64, 1.0]),
+)
+def test_epsilon_is_the_merged_hulls_least_facet_distance(seed: int, n: int, box: bool, mu: float) -> None:
+    """ε from the fast hull (no pre-merging, falling back to qhull's default) equals the least facet distance
+    of qhull's default hull (exact merging) and is no larger than the support function in any direction
+    (nor than 0 where some direction's support is negative: the origin is outside).
+
+    Box-face grasps (axis normals, contacts on a coarse grid) are the degenerate inputs where the fast hull
+    gives up; random ones where it answers.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    rng = np.random.default_rng(seed)
+    if box:
+        axis, sign = rng.integers(0, 3, n), rng.choice([-1.0, 1.0], n)
+        nrm = np.zeros((n, 3))
+        nrm[np.arange(n), axis] = sign
+        p = 0.03 * nrm + (1 - np.abs(nrm)) * np.round(rng.uniform(-0.03, 0.03, (n, 3)), 2)
+    else:
+        nrm = rng.normal(size=(n, 3))
+        nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+        p = 0.03 * nrm
+    try:
+        grasp = Grasp(p, nrm, mass=0.2)
+    except GraspError:
+        return
+    w = np.unique(primitive_wrenches(grasp, mu, 8), axis=0)
+    try:
+        reference = max(0.0, float(-ConvexHull(w).equations[:, -1].max()))
+    except QhullError:  # flat: no ball inside
+        reference = 0.0
+    q = epsilon_quality(grasp, mu, k=8)
+    assert q.epsilon == pytest.approx(reference if reference > 1e-9 else 0.0, abs=1e-12)
+    u = rng.normal(size=(200, 6))
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    assert q.epsilon <= max((u @ w.T).max(axis=1).min(), 0.0) + 1e-12
+
+
+def test_force_closure_false_where_no_moment_about_the_line_is_resisted() -> None:
+    """Two point contacts in 3D never resist a moment about their line; frictionless radial normals none."""
+    assert not force_closure(Grasp([[0.04, 0, 0], [-0.04, 0, 0]], [[1, 0, 0], [-1, 0, 0]]), 1.0)
+    ang = np.array([0, 2 * np.pi / 3, 4 * np.pi / 3])
+    n = np.stack([np.cos(ang), np.sin(ang), np.zeros(3)], axis=1)
+    assert not force_closure(Grasp(0.05 * n, n), 0.0)
+    assert force_closure(Grasp(0.05 * n + [0, 0, 0.01], n), 0.6)
+
+
 def test_weight_margin_pinch_closed_form_and_bisection() -> None:
     """Pinch with caps f_max: each finger needs f_n = m g/(2μ), so m_max = 2 μ f_max / g.
 
@@ -118,6 +201,8 @@ def test_quality_bad_input() -> None:
         epsilon_quality(grasp, -1.0)
     with pytest.raises(GraspError, match="k must be"):
         epsilon_quality(grasp, 0.5, k=2)
+    with pytest.raises(GraspError, match="k must be"):
+        force_closure(grasp, 0.5, k=2)
     with pytest.raises(GraspError, match="length_scale_m"):
         epsilon_quality(grasp, 0.5, length_scale_m=0.0)
     with pytest.raises(GraspError, match="max_normal_force"):

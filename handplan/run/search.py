@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from handplan.core.quality import epsilon_quality
+from handplan.core.quality import epsilon_quality, force_closure
 from handplan.core.regions import Region, admissible
 from handplan.core.statics import DEFAULT_GRAVITY, Grasp
 from handplan.errors import GraspError, HandError, HandplanError, JobError
@@ -490,7 +490,7 @@ def search(
             grasp = Grasp(cands.p_OC[i] - com_O, cands.n_O[i], mass=shape.mass)
         except HandplanError:
             return False
-        return epsilon_quality(grasp, mu_plan, k=CLOSURE_PYRAMID_EDGES).force_closure
+        return force_closure(grasp, mu_plan, k=CLOSURE_PYRAMID_EDGES)
 
     def _screen(cands: Any, i: int) -> str:
         """The margin a candidate cannot meet before IK ("" when none): its plan's first step, the push, torques.
