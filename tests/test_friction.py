@@ -784,6 +784,31 @@ def test_tangent_ascent_matches_the_descent(seed: int, monkeypatch: pytest.Monke
     assert res.cost <= best * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("seed", range(24))
+def test_compiled_tangent_ascent_ends_where_the_python_steps_end(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The tangent-plane ascent's compiled kernel takes the steps its Python form takes (each trial cost from
+    the evaluator): the same optimum to 1e-7 of its cost (the kernel inverts the tangent problem's Gram
+    matrix by Cholesky, Python by LU), both balanced inside the cones."""
+    import handplan.core.friction._tangent as tangent_module
+    import handplan.core.friction.search as search_module
+
+    grasp, mu, kw = _bounded_grasp(seed)
+    search_module.clear_cache()
+    compiled = optimal_attitude_friction(grasp, mu, **kw)
+    monkeypatch.setattr(search_module, "tangent_ascent", tangent_module._tangent_ascent_python)
+    search_module.clear_cache()
+    python = optimal_attitude_friction(grasp, mu, **kw)
+    search_module.clear_cache()
+    assert compiled.friction.feasible == python.friction.feasible
+    if not compiled.friction.feasible:
+        return
+    assert compiled.cost == pytest.approx(python.cost, rel=1e-7)
+    for res in (compiled, python):
+        assert_physical(grasp, res.gravity_dir_O, res.friction, kw.get("max_normal_force"))
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_newton_solves_next_to_a_bounded_optimum(seed: int) -> None:
     """At and around a bounded optimum (fingers held at their least force: the apex of a shifted cone, where the
@@ -857,6 +882,15 @@ def test_loads_are_held_as_weights_of_their_size(seed: int, push: float) -> None
         ft = np.linalg.norm(f + fn[:, None] * grasp.normals, axis=1)
         assert (ft <= mu * (fn - least) + 1e-9 * max(W, size)).all()
         assert sol.cost == pytest.approx(ref.cost, rel=1e-7)
+        # the packaged parts are those of these forces (the batch kernel's, as the single solve's)
+        np.testing.assert_allclose(sol.normal_forces, fn, atol=1e-12 * max(W, size))
+        np.testing.assert_allclose(sol.tangential_forces, f + fn[:, None] * grasp.normals, atol=1e-12 * size)
+        use = np.divide(ft, mu * fn, out=np.zeros_like(ft), where=mu * fn > 0.0)
+        np.testing.assert_allclose(sol.friction_use, use, atol=1e-9)
+        assert sol.residual <= 1e-8 * max(W, size) and sol.cost == pytest.approx(
+            float((f * f).sum()), rel=1e-9
+        )
+        assert not (sol.forces.flags.writeable or sol.friction_use.flags.writeable)
     # the screen's early stop: the same solutions up to the first load no forces hold, which ends the list
     short = solve_loads(grasp, loads, mu, min_normal_force=least, stop_at_infeasible=True)
     held = [s.feasible or s.solver == "equilibrium check" for s in sols]

@@ -607,6 +607,37 @@ def solve_batch(
 
 
 @_jit
+def solve_many(
+    R, A3, Minv, y, rank_deficient, nrm, G, weight, mu, caps, has_caps, lo, length, prm, f, fn, ft, use, out
+):  # noqa: ANN001, ANN201
+    """Solve K right-hand sides of one grasp, each cold: the loads G (K, d) in units of m g, not unit.
+
+    For each optimal one fills f (K, n, d), fn (K, n), ft (K, n, d), use (K, n) as :func:`physical` does, and
+    out[k] = (status, iterations, cost [N²], residual, λ (m,)); a load gravity's moment about a pinch line
+    cannot balance is UNBALANCED, solved by no Newton step. The caller re-solves the others one by one.
+    """
+    K = G.shape[0]
+    n, m, d = A3.shape
+    b = np.empty(m)
+    x = np.empty((n, d))
+    lam = np.empty(m)
+    for k in range(K):
+        mom = rhs(G[k], y, rank_deficient, m, b)
+        if abs(mom) > prm[P_EQ_TOL]:
+            out[k, 0] = UNBALANCED
+            continue
+        st, code, it = newton(A3, Minv, b, mu, caps, has_caps, lo, lam, False, prm, x, lam)
+        out[k, 0] = st
+        out[k, 1] = it
+        if st == OPTIMAL:
+            cost, res = physical(R, A3, nrm, x, G[k], weight, mu, length, f[k], fn[k], ft[k], use[k])
+            out[k, 2] = cost
+            out[k, 3] = res
+            for j in range(m):
+                out[k, 4 + j] = lam[j]
+
+
+@_jit
 def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lo, lam0, warm, prm, lam_out):  # noqa: ANN001, ANN201
     """One solve of a prepared grasp at gravity direction g (d,); returns (status, cost [(m g)²], iterations).
 
@@ -629,6 +660,123 @@ def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lo, lam0, warm,
         for j in range(d):
             c += x[i, j] * x[i, j]
     return st, c, it
+
+
+@_jit
+def tangent(
+    A3, Minv, y, rank_deficient, mu, caps, has_caps, lo, g0, cost0, W2, tprm, prm, g_out, lam_last, info
+):  # noqa: ANN001, ANN201
+    """The tangent-plane ascent of handplan.core.friction._tangent from g0 (cost0 [N²]), compiled.
+
+    tprm = (max iterations, step tolerance [rad], cost tolerance [-], least step fraction [-]); W2 = (m g)².
+    Writes the last accepted direction to g_out, the λ of the last trial solve to lam_last, and info = (cost
+    [N²], converged, iterations, trial evaluations, the last trial: −1 none, 0 not optimal, 1 optimal,
+    stopped); ``stopped`` is 1 when a trial solve FAILED (the Python ascent, which asks Clarabel there, is
+    then run instead).
+    """
+    n, m, d = A3.shape
+    mp = 1 + m - d  # one force row (along c) and the moment rows
+    A3p = np.empty((n, mp, d))
+    A3p[:, 1:, :] = A3[:, d:, :]
+    b = np.zeros(mp)
+    b[0] = -1.0
+    lam = np.zeros(mp)
+    lam_out = np.empty(mp)
+    x = np.empty((n, d))
+    M = np.empty((mp, mp))
+    L = np.zeros((mp, mp))
+    Mp = np.empty((mp, mp))
+    lam_t = np.empty(m)
+    u = np.empty(d)
+    step = np.empty(d)
+    g_t = np.empty(d)
+    g = g0.copy()
+    cost = cost0
+    warm = False
+    converged = 0.0
+    iterations = 0
+    evaluations = 0
+    have_lam = -1.0  # the last trial solve: −1 none, 0 not optimal, 1 optimal (its λ in lam_last)
+    max_iter = int(tprm[0])
+    for it in range(1, max_iter + 1):
+        iterations = it
+        for i in range(n):
+            for j in range(d):
+                s = 0.0
+                for k in range(d):
+                    s += g[k] * A3[i, k, j]
+                A3p[i, 0, j] = s
+        _gram(A3p, M)
+        if not _cholesky(M, L, mp, 0.0):
+            break
+        _chol_inverse(L, Mp, mp)
+        st, code, nit = newton(A3p, Mp, b, mu, caps, has_caps, lo, lam, warm, prm, x, lam_out)
+        if st == FAILED and warm:
+            st, code, nit = newton(A3p, Mp, b, mu, caps, has_caps, lo, lam, False, prm, x, lam_out)
+        if st != OPTIMAL:
+            break
+        lam[:] = lam_out
+        warm = True
+        uu = 0.0
+        for k in range(d):
+            s = 0.0
+            for i in range(n):
+                for j in range(d):
+                    s += A3[i, k, j] * x[i, j]
+            u[k] = -s
+            uu += s * s
+        nu = math.sqrt(uu)
+        for k in range(d):
+            step[k] = u[k] / nu - g[k]
+        t = 1.0
+        moved = False
+        cost_t = math.inf
+        while t >= tprm[3]:
+            gg = 0.0
+            for k in range(d):
+                g_t[k] = g[k] + t * step[k]
+                gg += g_t[k] * g_t[k]
+            r = math.sqrt(gg)
+            for k in range(d):
+                g_t[k] /= r
+            evaluations += 1
+            st2, c, nit2 = solve_at(
+                A3, Minv, y, rank_deficient, g_t, mu, caps, has_caps, lo, lam_t, False, prm, lam_t
+            )
+            if st2 == FAILED:
+                info[5] = 1.0
+                return
+            if st2 == OPTIMAL:
+                lam_last[:] = lam_t
+                have_lam = 1.0
+                cost_t = c * W2
+            else:
+                have_lam = 0.0
+                cost_t = math.inf
+            if cost_t < cost:
+                moved = True
+                break
+            t *= 0.5
+        if not moved:
+            converged = 1.0
+            break
+        dot = 0.0
+        for k in range(d):
+            dot += g_t[k] * g[k]
+        turned = math.acos(min(1.0, dot))
+        gain = cost - cost_t
+        g[:] = g_t
+        cost = cost_t
+        if turned < tprm[1] or gain <= tprm[2] * cost:
+            converged = 1.0
+            break
+    g_out[:] = g
+    info[0] = cost
+    info[1] = converged
+    info[2] = iterations
+    info[3] = evaluations
+    info[4] = have_lam
+    info[5] = 0.0
 
 
 @_jit

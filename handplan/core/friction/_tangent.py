@@ -55,14 +55,40 @@ class TangentAscent:
     iterations: int
 
 
+TANGENT_PARAMS = np.array([TANGENT_MAX_ITER, TANGENT_STEP_TOL_RAD, TANGENT_COST_RTOL, TANGENT_MIN_FRACTION])
+
+
 def tangent_ascent(ev: Evaluator, g0: Array, cost0: float) -> TangentAscent:
     """Tangent-plane steps from the unit direction g0 (3,) of cost V(g0) = cost0 [N²] (finite).
 
     Only for the sphere (three or more contacts not on a line): the kernels' evaluator ``ev`` prepares the
-    grasp, its cones, caps and shifts. Every accepted step lowers V.
+    grasp, its cones, caps and shifts. Every accepted step lowers V. The steps run in one compiled kernel
+    (``_kernels.tangent``); where a trial solve fails there (Clarabel then decides that cost), the same
+    steps run here, from g0, with the evaluator (:func:`_tangent_ascent_python`).
     """
     K = ev.K
     assert K is not None, "the tangent ascent runs on the kernels, never for solver='clarabel'"
+    prob = ev.prob
+    g = np.empty(prob.grasp.dim)
+    lam_last = np.empty(prob.wdim)
+    info = np.zeros(6)
+    K.tangent(
+        prob.A3, prob.AAt_inv, prob.y_arr, prob.grasp.rank_deficient, prob.mu, prob.caps_arr,
+        prob.caps is not None, prob.lo_arr, np.ascontiguousarray(g0, dtype=float), float(cost0), ev.W2,
+        TANGENT_PARAMS, PARAMS, g, lam_last, info,
+    )  # fmt: skip
+    if info[5] != 0.0:
+        return _tangent_ascent_python(ev, g0, cost0)
+    ev.evaluations += int(info[3])
+    if info[4] >= 0.0:  # the evaluator's warm start, as its own trial solves would leave it
+        ev.lam = lam_last if info[4] > 0.0 else None
+    return TangentAscent(g, float(info[0]), bool(info[1]), int(info[2]))
+
+
+def _tangent_ascent_python(ev: Evaluator, g0: Array, cost0: float) -> TangentAscent:
+    """:func:`tangent_ascent`'s steps in Python, each trial cost from the evaluator (Clarabel where it fails)."""
+    K = ev.K
+    assert K is not None
     prob = ev.prob
     n, m, d = prob.A3.shape
     mp = 1 + m - d  # one force row (along c) and the moment rows

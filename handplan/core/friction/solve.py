@@ -286,6 +286,37 @@ def solve_contact_forces(
     )
 
 
+def _solve_many(prob: ConeProblem, G: Array) -> list[Any]:
+    """The optimal solutions of ``prob`` at the loads G (K, d) [units of m g], from one kernel call.
+
+    Per load, (f_O, f_n, f_t, use, cost [N²], residual, iterations, λ) as read-only arrays, or
+    None where the kernel's cold Newton solve is not optimal (the caller solves that one on its own).
+    """
+    K_ = kernels()
+    n, m, d = prob.A3.shape
+    k = G.shape[0]
+    normals = prob.grasp.normals
+    assert normals is not None  # ConeProblem.build checked them
+    f, ft = np.empty((k, n, d)), np.empty((k, n, d))
+    fn, use = np.empty((k, n)), np.empty((k, n))
+    out = np.zeros((k, 4 + m))
+    K_.solve_many(
+        prob.R, prob.A3, prob.AAt_inv, prob.y_arr, prob.grasp.rank_deficient, normals,
+        np.ascontiguousarray(G), prob.grasp.weight, prob.mu, prob.caps_arr, prob.caps is not None,
+        prob.lo_arr, prob.length, PARAMS, f, fn, ft, use, out,
+    )  # fmt: skip
+    lam = out[:, 4:]
+    for a in (f, fn, ft, use, lam):
+        a.setflags(write=False)  # the results' rows are views of these
+    rows: list[Any] = [
+        (f[i], fn[i], ft[i], use[i], float(out[i, 2]), float(out[i, 3]), int(out[i, 1]), lam[i])
+        if out[i, 0] == K_.OPTIMAL
+        else None
+        for i in range(k)
+    ]
+    return rows
+
+
 def solve_loads(
     grasp: Grasp,
     loads_O: ArrayLike,
@@ -332,9 +363,21 @@ def solve_loads(
     least = check_least(min_normal_force, grasp.n, caps)
     prob = ConeProblem.build(grasp, mu_, caps, least)
     W = grasp.weight
+    fast = _solve_many(prob, L / W)  # every load at once in the kernel; the optimal ones packaged here
+    caps_ro = None if caps is None else readonly(caps)
+    least_ro = None if least is None else readonly(least)
     out: list[FrictionSolution] = []
-    for load, size in zip(L, sizes, strict=True):
-        sol = solve_problem(prob, load / W, "auto")
+    for k, (load, size) in enumerate(zip(L, sizes, strict=True)):
+        if fast[k] is not None:
+            f, fn, ft, use, cost, res, it, lam = fast[k]
+            out.append(
+                FrictionSolution(
+                    True, f, fn, ft, use, cost, None, "dual_newton", readonly(load / size), mu_, caps_ro, it, res,
+                    lam, least_ro,
+                )
+            )  # fmt: skip
+            continue
+        sol = solve_problem(prob, load / W, "auto")  # not optimal in the kernel: solved and named one by one
         if sol.feasible:
             out.append(dataclasses.replace(sol, gravity_dir_O=readonly(load / size)))
             continue
