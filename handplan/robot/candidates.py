@@ -382,6 +382,21 @@ def _combined_proposals(
     return chosen[keep], R[keep], centres[keep]
 
 
+def _solve3(A: Array, b: Array) -> Array:
+    """The solutions x (M, 3) of A x = b for symmetric positive definite A (M, 3, 3), by the adjugate."""
+    a, bb, c = A[:, 0, 0], A[:, 0, 1], A[:, 0, 2]
+    d, e, f = A[:, 1, 1], A[:, 1, 2], A[:, 2, 2]
+    adj = np.empty_like(A)
+    adj[:, 0, 0] = d * f - e * e
+    adj[:, 0, 1] = adj[:, 1, 0] = c * e - bb * f
+    adj[:, 0, 2] = adj[:, 2, 0] = bb * e - c * d
+    adj[:, 1, 1] = a * f - c * c
+    adj[:, 1, 2] = adj[:, 2, 1] = bb * c - a * e
+    adj[:, 2, 2] = a * d - bb * bb
+    det = a * adj[:, 0, 0] + bb * adj[:, 0, 1] + c * adj[:, 0, 2]
+    return (adj @ b[:, :, None])[:, :, 0] / det[:, None]
+
+
 def generate_candidates(
     ws: Workspace,
     hand: Hand,
@@ -477,10 +492,10 @@ def generate_candidates(
     aligning = CAP_ALIGN_ITERATIONS if caps and not pads and R_BO_fixed is None else 0
     if p_BO_fixed is None:
         for it in range(FIT_ITERATIONS + aligning):
-            x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # tips in O
+            x = (t - p[:, None, :]) @ R  # (M, n, 3) tips in O: R_BOᵀ (t − p) per row
             _, nrm, sd = surface.closest(x.reshape(-1, 3))
             e = sd.reshape(M, n) - r  # (M, n) how far each tip is from touching
-            nB = np.einsum("mij,mnj->mni", R, nrm.reshape(M, n, 3))  # normals in B
+            nB = nrm.reshape(M, n, 3) @ R.transpose(0, 2, 1)  # normals in B
             if it < aligning:
                 # turn the object about the tips' centroid so the contact normals face the caps (−n ≈ axis)
                 dR = _facing_rotations(nB[:, list(c_B)], -np.stack(list(c_B.values()), axis=1))
@@ -497,12 +512,12 @@ def generate_candidates(
                 p = np.einsum("mij,mj->mi", dR, p - c) + c
                 continue
             # residual e_i(p) with ∂e_i/∂p = −n_B,i: solve (JᵀJ + λI) Δ = −Jᵀe with J = −n_B
-            A = np.einsum("mni,mnj->mij", nB, nB) + FIT_DAMPING * np.eye(3)
-            step = np.linalg.solve(A, np.einsum("mni,mn->mi", nB, e)[..., None])[..., 0]
+            A = nB.transpose(0, 2, 1) @ nB + FIT_DAMPING * np.eye(3)
+            step = _solve3(A, (e[:, None, :] @ nB)[:, 0])
             norm = np.linalg.norm(step, axis=1, keepdims=True)
             step *= np.minimum(1.0, FIT_MAX_STEP_M / np.maximum(norm, 1e-12))
             p += step
-    x = np.einsum("mji,mnj->mni", R, t - p[:, None, :])  # (M, n, 3) tips in O
+    x = (t - p[:, None, :]) @ R  # (M, n, 3) tips in O
     sd = surface.distance(x.reshape(-1, 3))
     e = np.abs(sd.reshape(M, n) - r)
     keep = e.max(axis=1) <= snap_tol_m
@@ -511,7 +526,7 @@ def generate_candidates(
     # the tip radius), is penetration; the exact check with the links' collision geometry comes later.
     # (A mesh is checked against its convex hull, as the planner's collision check does.)
     idx = np.flatnonzero(keep)
-    xl = np.einsum("mji,mlj->mli", R[idx], _compose_links(ws, S[idx]) - p[idx, None, :])  # (M', L, 3) in O
+    xl = (_compose_links(ws, S[idx]) - p[idx, None, :]) @ R[idx]  # (M', L, 3) in O
     flat = xl.reshape(-1, 3)
     sd_l = surface.hull_distance(flat)  # a primitive's own signed distance
     keep[idx] = np.all(sd_l.reshape(idx.size, ws.p_BL.shape[1]) > LINK_MARGIN_PER_TIP_RADIUS * r, axis=1)

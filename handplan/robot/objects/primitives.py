@@ -17,7 +17,7 @@ import trimesh
 
 from handplan.errors import ObjectError
 from handplan.robot.objects._validate import is_number, positive
-from handplan.robot.objects.shape import DEFAULT_MASS, ON_SURFACE_TOL, Shape, unit_rows
+from handplan.robot.objects.shape import DEFAULT_MASS, ON_SURFACE_TOL, Shape, row_max, row_norms, unit_rows
 
 __all__ = ["Box", "Cylinder", "Sphere"]
 
@@ -82,8 +82,8 @@ class Box(Shape):
     @staticmethod
     def _sd_of(q: np.ndarray) -> np.ndarray:
         """Signed distances (k,) from q = |P| − h (k, 3)."""
-        outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-        inside = np.minimum(q.max(axis=1), 0.0)
+        outside = row_norms(np.maximum(q, 0.0))
+        inside = np.minimum(row_max(q), 0.0)
         return outside + inside
 
     def _project(self, P: np.ndarray) -> np.ndarray:
@@ -106,7 +106,7 @@ class Box(Shape):
         q = np.abs(P) - h  # (k, 3)
         sign = np.where(P >= 0.0, 1.0, -1.0)
         # on the surface or inside: faces at (or tied for) the largest q
-        active = q >= (q.max(axis=1, keepdims=True) - ON_SURFACE_TOL)
+        active = q >= (row_max(q)[:, None] - ON_SURFACE_TOL)
         n = unit_rows(active * sign, np.array([0.0, 0.0, 1.0]))
         off = np.flatnonzero(self._sd_of(q) > ON_SURFACE_TOL)
         if off.size:  # off the surface, outside: the gradient (P - S)/|P - S|
@@ -170,7 +170,7 @@ class Sphere(Shape):
         self._init_mass_com()
 
     def _sd(self, P: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(P, axis=1) - self.radius
+        return row_norms(P) - self.radius
 
     def _project(self, P: np.ndarray) -> np.ndarray:
         return self.radius * unit_rows(P, np.array([0.0, 0.0, 1.0]))

@@ -28,6 +28,8 @@ __all__ = [
     "SHAPES",
     "Shape",
     "object_from_dict",
+    "row_max",
+    "row_norms",
     "unit_rows",
 ]
 
@@ -41,11 +43,26 @@ SHAPES = ("box", "sphere", "cylinder", "mesh")  # the job file's shape names, in
 _CLASSES: dict[str, type[Shape]] = {}  # shape name -> class, filled as the classes are defined
 
 
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """(k,) Euclidean norms of the rows of ``v`` (k, 3), as ``np.linalg.norm(v, axis=1)`` gives them.
+
+    Column by column: numpy's reductions along an axis of length 3 cost several times the arithmetic
+    (the candidates' surface queries run on ~10⁴ points at a time).
+    """
+    x, y, z = v[:, 0], v[:, 1], v[:, 2]
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def row_max(v: np.ndarray) -> np.ndarray:
+    """(k,) the largest entry of each row of ``v`` (k, 3), as ``v.max(axis=1)`` (column by column)."""
+    return np.maximum(np.maximum(v[:, 0], v[:, 1]), v[:, 2])
+
+
 def unit_rows(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """Normalize the rows of ``v`` (k, 3); rows of (near) zero length become ``fallback``."""
-    s = np.max(np.abs(v), axis=1)  # scale first: squaring tiny components would lose precision
+    s = row_max(np.abs(v))  # scale first: squaring tiny components would lose precision
     w = v / np.where(s > 0.0, s, 1.0)[:, None]
-    n = np.linalg.norm(w, axis=1)
+    n = row_norms(w)
     return np.where(s[:, None] > 0.0, w / np.where(n > 0.0, n, 1.0)[:, None], fallback)
 
 
