@@ -494,3 +494,28 @@ def test_cli_no_grasp_exits_3_and_bad_input_exits_2(tmp_path):
     assert p.returncode == 2 and "Traceback" not in p.stderr and "no contacts" in p.stderr
     p = _cli("search", job, "--out", job)  # --out an existing file
     assert p.returncode == 2 and "is a file" in p.stderr
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_candidate_alignment_is_the_least_squares_rotation(k: int) -> None:
+    """The candidates' cap alignment (batched Kabsch) is a proper rotation with scipy's least-squares cost
+    (Rotation.align_vectors, one pair at a time); the fit's 3×3 solve is numpy's."""
+    from scipy.spatial.transform import Rotation
+
+    from handplan.robot.candidates import _facing_rotations, _solve3
+
+    rng = np.random.default_rng(k)
+    a, b = rng.normal(size=(200, k, 3)), rng.normal(size=(200, k, 3))
+    a /= np.linalg.norm(a, axis=2, keepdims=True)
+    b /= np.linalg.norm(b, axis=2, keepdims=True)
+    R = _facing_rotations(a, b)
+    np.testing.assert_allclose(R @ R.transpose(0, 2, 1), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    for m in range(len(a)):
+        cost = float(((a[m] @ R[m].T - b[m]) ** 2).sum())
+        ref, _ = Rotation.align_vectors(b[m], a[m])  # ref maps a onto b
+        assert cost <= float(((ref.apply(a[m]) - b[m]) ** 2).sum()) + 1e-9
+    A = rng.normal(size=(200, 3, 3))
+    A = A @ A.transpose(0, 2, 1) + 1e-3 * np.eye(3)
+    y = rng.normal(size=(200, 3))
+    np.testing.assert_allclose(_solve3(A, y), np.linalg.solve(A, y[..., None])[..., 0], rtol=1e-9, atol=1e-12)

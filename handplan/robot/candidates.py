@@ -382,6 +382,19 @@ def _combined_proposals(
     return chosen[keep], R[keep], centres[keep]
 
 
+_CAP_AXES: dict[tuple[bytes, float], Array | None] = {}  # a tip geometry's cap axis, by its points and radius
+
+
+def _cap_axis(P: Array, r: float) -> Array | None:
+    """:func:`~handplan.robot.tip_geometry.cap_axis` of a tip's points, remembered (the same for every chunk)."""
+    key = (np.ascontiguousarray(P, dtype=float).tobytes() + str(P.shape).encode(), float(r))
+    if key not in _CAP_AXES:
+        if len(_CAP_AXES) > 64:
+            _CAP_AXES.clear()
+        _CAP_AXES[key] = cap_axis(P, r)
+    return _CAP_AXES[key]
+
+
 def _solve3(A: Array, b: Array) -> Array:
     """The solutions x (M, 3) of A x = b for symmetric positive definite A (M, 3, 3), by the adjugate."""
     a, bb, c = A[:, 0, 0], A[:, 0, 1], A[:, 0, 2]
@@ -486,7 +499,7 @@ def generate_candidates(
     }
     tip_T = {} if tip_points is None else {i: np.asarray(tip_points[f]) for i, f in enumerate(fingers)}
     tip_T = {i: P for i, P in tip_T.items() if len(P) and fingers[i] not in hand.pad_normals}
-    caps = {i: a for i, P in tip_T.items() if (a := cap_axis(P, r)) is not None}
+    caps = {i: a for i, P in tip_T.items() if (a := _cap_axis(P, r)) is not None}
     tip_T = {i: P for i, P in tip_T.items() if i in caps}  # round tips: the sphere is what touches
     c_B = {i: np.einsum("mij,j->mi", np.asarray(ws.R_BT)[S[:, cols[i]], cols[i]], a) for i, a in caps.items()}
     aligning = CAP_ALIGN_ITERATIONS if caps and not pads and R_BO_fixed is None else 0
@@ -590,12 +603,12 @@ def _facing_rotations(a: Array, b: Array) -> Array:
     """
     if a.shape[1] == 1:
         return _rotations_taking(a[:, 0], b[:, 0])
-    H = np.einsum("mki,mkj->mij", a, b)
+    H = a.transpose(0, 2, 1) @ b  # Σ_k a_k b_kᵀ
     U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(np.einsum("mji,mkj->mik", Vt, U)))
-    D = np.tile(np.eye(3), (len(a), 1, 1))
-    D[:, 2, 2] = np.where(d == 0.0, 1.0, d)
-    return np.einsum("mji,mjk,mlk->mil", Vt, D, U)
+    V = Vt.transpose(0, 2, 1)
+    d = np.sign(np.linalg.det(V @ U.transpose(0, 2, 1)))
+    V[:, :, 2] *= np.where(d == 0.0, 1.0, d)[:, None]  # V diag(1, 1, d): no reflection
+    return V @ U.transpose(0, 2, 1)
 
 
 def _rotations_taking(a: Array, b: Array) -> Array:
