@@ -354,7 +354,7 @@ def _combined_proposals(
     middles = centres + np.einsum("mij,j->mi", R, surface.center_O)  # the object's centre c_O in B
     for c in cols:
         tips = np.asarray(ws.p_BT[:, c])
-        hits = _tip_tree(ws, int(c)).query_ball_point(middles, reach_m + snap_tol_m)
+        hits = _tip_tree(ws, int(c)).query_ball_point(middles, reach_m + snap_tol_m, return_sorted=False)
         lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=count)
         if not lens.sum():
             return np.zeros((0, F), dtype=np.int64), R[:0], centres[:0]
@@ -362,7 +362,8 @@ def _combined_proposals(
         idx = np.concatenate([np.asarray(h, dtype=np.int64) for h in hits if h])
         # at most COMBINED_TRIES random samples in each pose's ball are tested for touching
         key = rng.random(owner.size)
-        order = np.lexsort((key, owner))
+        # by owner (ascending already), then key: one float sort in place of lexsort (owner + key < owner + 1)
+        order = np.argsort(owner + key, kind="stable")
         owner, idx = owner[order], idx[order]
         start = np.repeat(np.cumsum(lens) - lens, lens)
         tried = np.arange(owner.size) - start < COMBINED_TRIES
