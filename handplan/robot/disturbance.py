@@ -255,6 +255,12 @@ def check_disturbance(
     F_W = np.array([np.asarray(sols[k].forces) @ R_WO.T for k in held]).reshape(len(held), grasp.n, 3)
     loads = actuator_loads_many(hand, q, X_WB, F_W, p_TC, fingers=tuple(fingers), effort_limits=effort_limits)
     row = {k: r for r, k in enumerate(held)}
+    within = loads.within_limits  # (len(held),): computed once, not per push
+    first_worst = np.argmax(loads.usage, axis=1) if loads.actuators else None  # the first of the largest usage
+
+    def where(u: Any) -> str:
+        return f"a push of {force_N:.3g} N along {np.round(u, 3).tolist()} (W)"
+
     for k, (u, sol) in enumerate(zip(U, sols, strict=True)):
         if sol is None:  # no load
             status.append("ok")
@@ -263,28 +269,27 @@ def check_disturbance(
             fmax.append(0.0)
             reasons.append("")
             continue
-        where = f"a push of {force_N:.3g} N along {np.round(u, 3).tolist()} (W)"
         if not sol.feasible:
             unbalanced = sol.solver == "equilibrium check"
             status.append("unbalanced" if unbalanced else "friction")
             usage.append(math.nan)
             worst.append("")
             fmax.append(math.nan)
-            reasons.append(f"{where}: {sol.reason}")
+            reasons.append(f"{where(u)}: {sol.reason}")
             continue
         r = row[k]
-        a = int(np.argmax(loads.usage[r])) if loads.actuators else -1  # the first of the largest usage
+        a = int(first_worst[r]) if first_worst is not None else -1
         j = loads.actuators[a] if a >= 0 else ""
         usage.append(float(loads.usage[r, a]) if a >= 0 else 0.0)
         worst.append(j)
         fmax.append(float(np.max(sol.normal_forces)))
-        if loads.within_limits[r]:
+        if within[r]:
             status.append("ok")
             reasons.append("")
         else:
             status.append("torque")
             reasons.append(
-                f"{where}: joint {j!r} needs {abs(loads.torque[r, a]):.3g} N·m but its limit is "
+                f"{where(u)}: joint {j!r} needs {abs(loads.torque[r, a]):.3g} N·m but its limit is "
                 f"{loads.limit[a]:.3g} N·m "
                 f"({loads.usage[r, a]:.0%} of it)"
             )
