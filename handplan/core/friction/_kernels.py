@@ -663,6 +663,23 @@ def solve_at(A3, Minv, y, rank_deficient, g, mu, caps, has_caps, lo, lam0, warm,
 
 
 @_jit
+def _tangent_rows(A3, c, A3p, M, L, mp):  # noqa: ANN001, ANN202
+    """The tangent problem at direction c: its force row c·A_f into A3p[:, 0], Gram M and M's Cholesky L.
+
+    False when M is not positive definite. (The farthest-point and the tangent-plane ascents both solve it.)
+    """
+    n, _, d = A3.shape
+    for i in range(n):
+        for j in range(d):
+            s = 0.0
+            for k in range(d):
+                s += c[k] * A3[i, k, j]
+            A3p[i, 0, j] = s
+    _gram(A3p, M)
+    return _cholesky(M, L, mp, 0.0)
+
+
+@_jit
 def tangent(
     A3, Minv, y, rank_deficient, mu, caps, has_caps, lo, g0, cost0, W2, tprm, prm, g_out, lam_last, info
 ):  # noqa: ANN001, ANN201
@@ -700,14 +717,7 @@ def tangent(
     max_iter = int(tprm[0])
     for it in range(1, max_iter + 1):
         iterations = it
-        for i in range(n):
-            for j in range(d):
-                s = 0.0
-                for k in range(d):
-                    s += g[k] * A3[i, k, j]
-                A3p[i, 0, j] = s
-        _gram(A3p, M)
-        if not _cholesky(M, L, mp, 0.0):
+        if not _tangent_rows(A3, g, A3p, M, L, mp):
             break
         _chol_inverse(L, Mp, mp)
         st, code, nit = newton(A3p, Mp, b, mu, caps, has_caps, lo, lam, warm, prm, x, lam_out)
@@ -817,14 +827,7 @@ def farthest(A3, mu, c0, max_iter, tol, prm, g_out, lam, x_out):  # noqa: ANN001
     stalled = 0
     it = 0
     for it in range(1, max_iter + 1):
-        for i in range(n):
-            for j in range(d):
-                s = 0.0
-                for k in range(d):
-                    s += c[k] * A3[i, k, j]
-                A3p[i, 0, j] = s
-        _gram(A3p, M)
-        if not _cholesky(M, L, mp, 0.0):
+        if not _tangent_rows(A3, c, A3p, M, L, mp):
             break
         dmax = 0.0
         pmin = math.inf
