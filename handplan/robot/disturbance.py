@@ -256,7 +256,8 @@ def check_disturbance(
     loads = actuator_loads_many(hand, q, X_WB, F_W, p_TC, fingers=tuple(fingers), effort_limits=effort_limits)
     row = {k: r for r, k in enumerate(held)}
     within = loads.within_limits  # (len(held),): computed once, not per push
-    first_worst = np.argmax(loads.usage, axis=1) if loads.actuators else None  # the first of the largest usage
+    # the first of the largest usage of each push
+    first_worst = np.argmax(loads.usage, axis=1) if loads.actuators else None
 
     def where(u: Any) -> str:
         return f"a push of {force_N:.3g} N along {np.round(u, 3).tolist()} (W)"
