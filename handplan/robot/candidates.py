@@ -651,6 +651,8 @@ def _unit_directions(k: int, dim: int) -> Array:
 
 
 _EPS_DIRECTIONS = _unit_directions(EPSILON_DIRECTIONS, 6)
+_EPS_DIRECTIONS_T = np.ascontiguousarray(_EPS_DIRECTIONS.T)  # (6, D)
+SCORE_CHUNK = 64  # candidates whose ε estimate is computed in one product
 
 
 def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) -> Scores:
@@ -686,8 +688,11 @@ def score_candidates(cands: CandidateSet, com_O: Array, mass: float, mu: float) 
     L = np.linalg.norm(p, axis=2).max(axis=1)  # (M,) the moment scale, as handplan.core.quality
     tau = np.cross(p[:, :, None, :], f) / L[:, None, None, None]
     w = np.concatenate([f, tau], axis=3).reshape(M, -1, 6)  # (M, n·k, 6)
-    support = (w @ _EPS_DIRECTIONS.T).max(axis=1)  # (M, D): the hull's support function along each direction
-    eps = support.min(axis=1)
+    # min over directions of the hull's support function (max over wrenches), SCORE_CHUNK candidates at a time
+    # (the (chunk, n·k, D) products stay in cache: ~4× faster than one (M, n·k, D) array on 1,500 candidates)
+    eps = np.empty(M)
+    for s in range(0, M, SCORE_CHUNK):
+        eps[s : s + SCORE_CHUNK] = (w[s : s + SCORE_CHUNK] @ _EPS_DIRECTIONS_T).max(axis=1).min(axis=1)
     eps = np.where(np.isfinite(g).all(axis=1), eps, -np.inf)
     return Scores(g, in_cones & np.isfinite(g).all(axis=1), eps)
 
