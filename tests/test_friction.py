@@ -512,6 +512,57 @@ def test_two_contact_search_stays_on_the_feasible_circle() -> None:
         assert res.cost <= s.cost * (1 + 1e-7)
 
 
+@pytest.mark.parametrize("seed", range(16))
+def test_bounded_pinch_search_is_the_circles_least_cost(seed: int) -> None:
+    """Two contacts in 3D with least normal forces (and caps on some seeds): the search's optimum lies on the
+    circle of balanced directions, is physical, costs no more than any of 3,600 directions of that circle
+    (to 1e-7) and no more than its neighbours 10⁻⁶ rad away (a local minimum, kinks included)."""
+    from handplan.core.friction._directions import search_circle
+
+    rng = np.random.default_rng(500 + seed)
+    d = rng.normal(size=3)
+    d /= np.linalg.norm(d)
+    offset = rng.normal(scale=0.01, size=3)
+    tilt = rng.normal(scale=0.2, size=(2, 3))
+    nrm = np.array([d, -d]) + tilt
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    grasp = Grasp(np.array([0.03 * d, -0.03 * d]) + offset, nrm, mass=float(rng.uniform(0.1, 1.0)))
+    W = grasp.weight
+    mu = float(rng.uniform(0.4, 1.2))
+    kw: dict = {"min_normal_force": rng.uniform(0.05, 0.5, 2) * W}
+    if seed % 2:
+        kw["max_normal_force"] = kw["min_normal_force"] + rng.uniform(1.0, 4.0, 2) * W
+    res = optimal_attitude_friction(grasp, mu, **kw)
+    e1, e2 = search_circle(grasp)
+    costs = [
+        solve_contact_forces(
+            grasp,
+            np.cos(t) * e1 + np.sin(t) * e2,
+            mu,
+            kw.get("max_normal_force"),
+            min_normal_force=kw["min_normal_force"],
+        ).cost
+        for t in np.linspace(0.0, 2.0 * np.pi, 3600, endpoint=False)
+    ]
+    if not res.friction.feasible:
+        assert not np.isfinite(costs).any()
+        return
+    g = np.asarray(res.gravity_dir_O)
+    assert abs(g @ np.cross(e1, e2)) <= 1e-9
+    assert_physical(grasp, g, res.friction, kw.get("max_normal_force"))
+    assert res.cost <= min(costs) * (1 + 1e-7)
+    t0 = math.atan2(g @ e2, g @ e1)
+    for dt in (-1e-6, 1e-6):
+        near = solve_contact_forces(
+            grasp,
+            np.cos(t0 + dt) * e1 + np.sin(t0 + dt) * e2,
+            mu,
+            kw.get("max_normal_force"),
+            min_normal_force=kw["min_normal_force"],
+        )
+        assert res.cost <= near.cost * (1 + 1e-9)
+
+
 def test_2d_attitude_search() -> None:
     grasp = Grasp([[0.03, 0.02], [-0.03, 0.02]], [[1, 0], [-1, 0]], mass=0.2)
     res = optimal_attitude_friction(grasp, 0.5)
@@ -828,6 +879,32 @@ def test_newton_solves_next_to_a_bounded_optimum(seed: int) -> None:
         assert ours.solver == "dual_newton", ours.solver
         assert_physical(grasp, g / np.linalg.norm(g), ours)
         assert ours.cost == pytest.approx(ref.cost, rel=1e-6)
+
+
+def test_a_pinchs_loads_are_refused_as_their_own_grasps_refuse_them() -> None:
+    """Two contacts hold only loads in the plane through the COM and both contacts: solve_loads answers every
+    other load as a grasp of that load's weight would (unbalanced, the same reason), and holds the in-plane
+    ones at that grasp's cost; the screen's early-stopping form keeps going past the unbalanced ones."""
+    from handplan.core.friction.solve import solve_loads
+
+    grasp = Grasp([[0.03, 0.0, 0.01], [-0.03, 0.0, 0.01]], [[1, 0, 0], [-1, 0, 0]], mass=0.3)
+    W = grasp.weight
+    rng = np.random.default_rng(7)
+    U = rng.normal(size=(8, 3))
+    U[:3, 1] = 0.0  # three loads in the plane y = 0 through the contacts and the COM
+    U /= np.linalg.norm(U, axis=1)[:, None]
+    loads = np.array([0.0, 0.0, -W]) * (U[:, 1:2] != 0) + 0.5 * W * U
+    sols = solve_loads(grasp, loads, 0.8, min_normal_force=0.1 * W)
+    assert sum(s.solver == "equilibrium check" for s in sols) == 5
+    for L, sol in zip(loads, sols, strict=True):
+        size = float(np.linalg.norm(L))
+        own = Grasp(grasp.contacts, grasp.normals, mass=size / grasp.gravity)
+        ref = solve_contact_forces(own, L / size, 0.8, min_normal_force=0.1 * W)
+        assert (sol.feasible, sol.solver, sol.reason) == (ref.feasible, ref.solver, ref.reason)
+        if sol.feasible:
+            assert sol.cost == pytest.approx(ref.cost, rel=1e-7)
+    short = solve_loads(grasp, loads, 0.8, min_normal_force=0.1 * W, stop_at_infeasible=True)
+    assert [s.feasible for s in short] == [s.feasible for s in sols]
 
 
 def test_a_remembered_search_is_the_search() -> None:

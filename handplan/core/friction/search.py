@@ -20,8 +20,10 @@ they are tried — each returns when it proves its answer, else hands on to the 
    forces respect them it is the optimum too. Otherwise a
    Fibonacci grid (or a circle's) and rings of CAP_RING_RADII_RAD around the uncapped optimum are solved
    in compiled batches; on the sphere the tangent-plane ascent (:mod:`~handplan.core.friction._tangent`)
-   runs from the best REFINE_STARTS distinct samples and lands on V's creases exactly. On a circle, with
-   Clarabel, or where no ascent converged: Riemannian gradient descent runs from those samples,
+   runs from the best REFINE_STARTS distinct samples and lands on V's creases exactly. On a circle (one
+   dimension) golden sections close in on the least cost within one grid spacing of each of those samples
+   (:mod:`~handplan.core.friction._arc`). On the sphere with Clarabel, or where no tangent ascent
+   converged: Riemannian gradient descent runs from those samples,
    gradient sampling follows a crease where the descent stopped at a kink, and a Nelder–Mead polish
    finishes at the corners where caps, cones and lift-offs meet (:mod:`~handplan.core.friction._descent`).
    The same grid and descent serve ``solver="clarabel"`` (no ascent) and an ascent that could not finish.
@@ -44,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handplan.core._arrays import readonly
+from handplan.core.friction._arc import arc_search
 from handplan.core.friction._ascent import ASCENT_TIE_RTOL, ascent_search
 from handplan.core.friction._descent import REFINE_INIT_STEP_RAD, crease_search, refine, simplex_polish
 from handplan.core.friction._directions import (
@@ -300,6 +303,9 @@ def _search(
         tangent = _tangent_best(ev, G, costs, chosen, pair[0])
         if tangent is not None:
             return _final(prob, solver, tangent, G[chosen[0]], result)
+    if prob.bounded and circle is not None:  # one dimension: golden sections about the best samples
+        best_g, _ = arc_search(ev, G, costs, chosen, circle, 2.0 * math.pi / k)
+        return _final(prob, solver, best_g, G[chosen[0]], result)
     best_g, best_cost = _descend(ev, G, costs, lams, chosen, circle, solver)
     if prob.bounded:
         best_g, best_cost = simplex_polish(ev, best_g, best_cost, circle)

@@ -286,11 +286,12 @@ def solve_contact_forces(
     )
 
 
-def _solve_many(prob: ConeProblem, G: Array) -> list[Any]:
+def _solve_many(prob: ConeProblem, G: Array) -> tuple[list[Any], Array]:
     """The optimal solutions of ``prob`` at the loads G (K, d) [units of m g], from one kernel call.
 
     Per load, (f_O, f_n, f_t, use, cost [N²], residual, iterations, λ) as read-only arrays, or
-    None where the kernel's cold Newton solve is not optimal (the caller solves that one on its own).
+    None where the kernel's cold Newton solve is not optimal (the caller solves that one on its own);
+    and the kernel's status per load (K,).
     """
     K_ = kernels()
     n, m, d = prob.A3.shape
@@ -314,7 +315,7 @@ def _solve_many(prob: ConeProblem, G: Array) -> list[Any]:
         else None
         for i in range(k)
     ]
-    return rows
+    return rows, out[:, 0]
 
 
 def solve_loads(
@@ -343,7 +344,8 @@ def solve_loads(
         min_normal_force: optional least normal force [N], a scalar or (n,) (the shifted cones).
         stop_at_infeasible: return at the first load no forces hold (its solution last, its reason the
             prepared problem's, not solved again; an unbalanced pinch moment, solver "equilibrium check",
-            does not stop): a screen that only asks whether all are held.
+            does not stop, and keeps the prepared problem's reason too): a screen that only asks whether
+            all are held.
 
     Returns:
         One :class:`FrictionSolution` per load (up to the first infeasible one with
@@ -363,7 +365,9 @@ def solve_loads(
     least = check_least(min_normal_force, grasp.n, caps)
     prob = ConeProblem.build(grasp, mu_, caps, least)
     W = grasp.weight
-    fast = _solve_many(prob, L / W)  # every load at once in the kernel; the optimal ones packaged here
+    # every load at once in the kernel; the optimal ones packaged here
+    fast, status = _solve_many(prob, L / W)
+    nan_n, nan_nd = readonly(np.full(grasp.n, np.nan)), readonly(np.full((grasp.n, grasp.dim), np.nan))
     caps_ro = None if caps is None else readonly(caps)
     least_ro = None if least is None else readonly(least)
     out: list[FrictionSolution] = []
@@ -377,13 +381,27 @@ def solve_loads(
                 )
             )  # fmt: skip
             continue
+        g = load / size
+        if not stop_at_infeasible and status[k] == kernels().UNBALANCED:
+            moment = -float(g @ prob.y_arr[: grasp.dim])  # of the load as its own grasp's unit gravity
+            if abs(moment) > EQUILIBRIUM_TOL:  # what that grasp's solve would find first, and say
+                reason = unbalanced_reason(grasp, g, moment)
+                out.append(
+                    FrictionSolution(
+                        False, nan_nd, nan_n, nan_nd, nan_n, math.inf, reason, "equilibrium check", readonly(g),
+                        mu_, caps_ro, 0, math.nan, None, least_ro,
+                    )
+                )  # fmt: skip
+                continue
         sol = solve_problem(prob, load / W, "auto")  # not optimal in the kernel: solved and named one by one
         if sol.feasible:
             out.append(dataclasses.replace(sol, gravity_dir_O=readonly(load / size)))
             continue
-        if stop_at_infeasible and sol.solver != "equilibrium check":
+        if stop_at_infeasible:  # the screen's question needs no load-named reason
             out.append(dataclasses.replace(sol, gravity_dir_O=readonly(load / size)))
-            break
+            if sol.solver != "equilibrium check":
+                break
+            continue
         loaded = Grasp(grasp.contacts, grasp.normals, mass=size / grasp.gravity, gravity=grasp.gravity)
         out.append(solve_contact_forces(loaded, load / size, mu_, caps, min_normal_force=least))
     return out
