@@ -144,16 +144,19 @@ def measure_clearance(
     computed first and the far ones only when a kind of pair has none near.
     """
     tips = {g for f in fingers for g in model.tip_geometry[f]}
-    best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M))
-    # the kinds a report needs even when far (the floor's only when near: what matters is whether it is crossed)
-    expected = {"self"} if model.checked_hand_pairs else set()
+    # the kinds of pair the model has ("self" when hand pairs are checked; "tip" and "hand" with an object,
+    # the latter when some hand geometry is no contact tip's; "floor" with one), and of those the kinds a
+    # report needs even when far (the floor's only when near: what matters is whether it is crossed)
+    kinds = {"self"} if model.checked_hand_pairs else set()
     if model.object_geometry_ids:
-        expected |= {"tip"} if tips else set()
-        expected |= (
-            {"hand"} if len(model.geometry_link) - len(model.object_geometry_ids) > len(tips) else set()
-        )
+        kinds |= {"tip"} if tips else set()
+        kinds |= {"hand"} if len(model.geometry_link) - len(model.object_geometry_ids) > len(tips) else set()
+    expected = set(kinds)
+    if model.floor_geometry_ids:
+        kinds.add("floor")
+    best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M), len(kinds))
     if max_distance > REPORT_NEAR_DISTANCE_M and not expected <= best.keys():
-        best = _closest_pairs(model, q, tips, max_distance)
+        best = _closest_pairs(model, q, tips, max_distance, len(kinds))
     nothing = (math.nan, ())
     (ho, hop), (to, top), (hh, hhp), (fl, flp) = (
         best.get(k, nothing) for k in ("hand", "tip", "self", "floor")
@@ -162,13 +165,23 @@ def measure_clearance(
 
 
 def _closest_pairs(
-    model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float
+    model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float, n_kinds: int
 ) -> dict[str, tuple[float, tuple[str, ...]]]:
-    """Kind ("hand", "tip", "self" or "floor") -> (smallest signed distance [m], its pair) over the near pairs."""
-    obj = set(model.object_geometry_ids)
-    floor = set(model.floor_geometry_ids)
+    """Kind ("hand", "tip", "self" or "floor") -> (smallest signed distance [m], its pair) over the near pairs.
+
+    The pairs are read nearest first (a stable sort, so of equally near pairs the first Drake lists wins,
+    as in a scan in its order) until ``n_kinds`` kinds (all the model has) have their nearest: a pair's
+    geometry ids cost several times its distance to read from Drake, and most pairs are no kind's nearest.
+    """
+    obj = model.object_geometry_ids
+    floor = model.floor_geometry_ids
+    model.set_q(q)
+    query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
+    pairs = query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
+    d = [p.distance for p in pairs]
     best: dict[str, tuple[float, tuple[str, ...]]] = {}
-    for a, b, d in pair_distances(model, q, max_distance):
+    for i in sorted(range(len(d)), key=d.__getitem__):
+        a, b = pairs[i].id_A, pairs[i].id_B
         if a in floor or b in floor:
             kind, pair = "floor", (model.geometry_link[b if a in floor else a], FLOOR_NAME)
         elif a in obj or b in obj:
@@ -176,6 +189,8 @@ def _closest_pairs(
             kind, pair = ("tip" if h in tips else "hand"), (model.geometry_link[h], OBJECT_NAME)
         else:
             kind, pair = "self", (model.geometry_link[a], model.geometry_link[b])
-        if kind not in best or d < best[kind][0]:
-            best[kind] = (d, pair)
+        if kind not in best:
+            best[kind] = (float(d[i]), pair)
+            if len(best) == n_kinds:
+                break
     return best
