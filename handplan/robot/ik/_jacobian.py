@@ -26,8 +26,9 @@ a start it cannot bring to the targets goes on to SNOPT. A hand it cannot repres
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -76,6 +77,7 @@ class ReachModel:
         frames: finger -> (parent joint index, (3, 3) rotation, (3,) translation) of its tip frame.
         links: link name -> (joint index, (3, 3) rotation, (3,) translation) of the link's frame in the
             frame of the joint that moves it (−1: the palm), for points on any link (the collision push).
+        points: fingers -> the Jacobian stage's points for them (:func:`_points`), made on first use.
     """
 
     supported: bool
@@ -92,6 +94,9 @@ class ReachModel:
     c0: Array = field(default_factory=lambda: np.zeros(0))
     frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
     links: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
+    points: dict[tuple[str, ...], tuple[NDArray[np.int64], Array, NDArray[np.bool_], tuple[Any, ...]]] = (
+        field(default_factory=dict)
+    )
 
 
 def reach_model(model: DrakeHandModel) -> ReachModel:
@@ -209,21 +214,18 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     floating = bool(model.hand.floating)
     yaw_free = not task.object_fixed
     pos_free = yaw_free and bool(np.any(task.lower[model.object_q[4:]] < task.upper[model.object_q[4:]]))
-    parent, local, targets = [], [], []
-    for i, f in enumerate(task.fingers):
-        a, R_JT, p_JT = rm.frames[f]
-        parent.append(a)
-        local.append(p_JT)  # the tip frame's origin in its joint's frame
-        targets.append(task.tips[i])
-        if f in model.pad_axes:
-            parent.append(a)
-            local.append(p_JT + R_JT @ (PAD_AXIS_LENGTH_M * model.pad_axes[f]))
-            targets.append(task.pad(f))
-    pt_parent = np.array(parent, dtype=np.int64)
-    support = _support(rm, pt_parent)
+    pt_parent, local, support, pads = _points(model, rm, task.fingers)
+    if pads:  # (m, 3) the points' targets in O: each tip centre, then its flat pad's lever point
+        targets = np.array([task.tips[i] if f is None else task.pad(f) for i, f in pads])
+    else:
+        targets = np.ascontiguousarray(task.tips)
     R_WO_x = _rotation_wxyz(x[model.object_q[:4]])
     M = R_WO_x @ task.R0.T  # R_z(ψ) for an object at the gravity attitude
-    X_WB = _pose(x[model.base_q]) if floating else np.asarray(model.hand.X_WB, dtype=float)
+    if floating:
+        R_WB, p_WB = _rotation_wxyz(x[model.base_q[:4]]), x[model.base_q[4:]]
+    else:
+        X_WB = np.asarray(model.hand.X_WB, dtype=float)
+        R_WB, p_WB = np.ascontiguousarray(X_WB[:3, :3]), X_WB[:3, 3]
     converged, z, R_WB, p_WB, psi, p_WO, _ = reach_kernel(
         rm.pl_R,
         rm.pl_p,
@@ -231,22 +233,22 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         rm.kinds,
         rm.axes,
         pt_parent,
-        np.array(local),
+        local,
         support,
         rm.C,
         rm.c0,
         rm.lower,
         rm.upper,
-        np.ascontiguousarray(x[rm.free]),
-        np.ascontiguousarray(X_WB[:3, :3]),
-        np.ascontiguousarray(X_WB[:3, 3]),
+        x[rm.free],
+        R_WB,
+        np.ascontiguousarray(p_WB),
         floating,
         yaw_free,
         pos_free,
         np.ascontiguousarray(task.R0),
         float(np.arctan2(M[1, 0], M[0, 0])),
         np.ascontiguousarray(x[model.object_q[4:]]),
-        np.array(targets),
+        targets,
         R_WO_x,
         _PARAMS,
     )
@@ -261,6 +263,35 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         q[model.object_q[:4]] = _wxyz(rotation_z(float(psi)) @ task.R0)
         q[model.object_q[4:]] = p_WO
     return bool(converged), q
+
+
+def _points(
+    model: DrakeHandModel, rm: ReachModel, fingers: tuple[str, ...]
+) -> tuple[NDArray[np.int64], Array, NDArray[np.bool_], tuple[tuple[int, str | None], ...]]:
+    """The stage's points for ``fingers``, made once per finger tuple (cached on ``rm``).
+
+    Returns each point's joint (m,), its position (m, 3) in that joint's frame [m], the joints that move it
+    (m, nj), and, when a finger has a flat pad, each point's (contact index, None for the tip centre or the
+    finger for its pad's lever point); () without pads, the targets then being the tip centres.
+    """
+    cached = rm.points.get(fingers)
+    if cached is not None:
+        return cached
+    parent, local, rows = [], [], []
+    for i, f in enumerate(fingers):
+        a, R_JT, p_JT = rm.frames[f]
+        parent.append(a)
+        local.append(p_JT)  # the tip frame's origin in its joint's frame
+        rows.append((i, None))
+        if f in model.pad_axes:
+            parent.append(a)
+            local.append(p_JT + R_JT @ (PAD_AXIS_LENGTH_M * model.pad_axes[f]))
+            rows.append((i, f))
+    pt_parent = np.array(parent, dtype=np.int64)
+    pads = tuple(rows) if any(f is not None for _, f in rows) else ()
+    out = (pt_parent, np.array(local), _support(rm, pt_parent), pads)
+    rm.points[fingers] = out
+    return out
 
 
 _PARAMS = np.array(  # the kernel's prm, in its P_* order
@@ -282,8 +313,9 @@ _PARAMS = np.array(  # the kernel's prm, in its P_* order
 
 
 def _rotation_wxyz(wxyz: Array) -> Array:
-    """(3, 3) rotation of a unit quaternion (w, x, y, z)."""
-    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
+    """(3, 3) rotation of a unit quaternion (w, x, y, z) (normalized here)."""
+    v = np.asarray(wxyz, dtype=float)
+    w, x, y, z = (v / math.sqrt(v.dot(v))).tolist()  # np.linalg.norm's sum, without its overhead
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -294,25 +326,34 @@ def _rotation_wxyz(wxyz: Array) -> Array:
 
 
 def _wxyz(R: Array) -> Array:
-    """(4,) unit quaternion (w, x, y, z), w ≥ 0, of a rotation matrix (Shepperd's method; scipy's takes ~40×)."""
-    m = np.asarray(R, dtype=float)
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    i = int(np.argmax([tr, m[0, 0], m[1, 1], m[2, 2]]))
+    """(4,) unit quaternion (w, x, y, z), w ≥ 0, of a rotation matrix (Shepperd's method; scipy's takes ~40×).
+
+    On Python floats (a call is a few µs of a solve's fast path); NaN where a root's argument is negative
+    (no rotation matrix).
+    """
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(R, dtype=float).tolist()
+    tr = m00 + m11 + m22
+    i = max(range(4), key=(tr, m00, m11, m22).__getitem__)  # the first largest, as np.argmax
     if i == 0:
-        s = 2.0 * np.sqrt(1.0 + tr)
-        v = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        s = 2.0 * _sqrt(1.0 + tr)
+        v = [0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
     elif i == 1:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        v = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+        s = 2.0 * _sqrt(1.0 + m00 - m11 - m22)
+        v = [(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s]
     elif i == 2:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        v = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+        s = 2.0 * _sqrt(1.0 + m11 - m00 - m22)
+        v = [(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s]
     else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        v = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+        s = 2.0 * _sqrt(1.0 + m22 - m00 - m11)
+        v = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s]
     q = np.array(v)
-    q /= np.linalg.norm(q)
+    q /= math.sqrt(q.dot(q))  # np.linalg.norm's sum, without its overhead
     return -q if q[0] < 0 else q
+
+
+def _sqrt(a: float) -> float:
+    """√a, NaN for a < 0 (as np.sqrt, without its warning)."""
+    return math.sqrt(a) if a >= 0.0 else math.nan
 
 
 def _pose(wxyz_xyz: Array) -> Array:
