@@ -42,6 +42,7 @@ REACH_RNG_STREAM = 0x4C4D  # the Jacobian stage's restarts draw from default_rng
 # starts: on a grasp the first start is typically 1–4 mm in (its re-solve ~7 ms), random restarts 15–20 mm.
 SHALLOW_DEPTH_M = 0.005
 SAME_CONFIGURATION_TOLERANCE = 1e-3  # restarts that land within this of each other found the same q [rad, m]
+START_TIPS_CACHE_SIZE = 8  # first-attempt starts whose palm-frame tips a model keeps (see _tips_B)
 
 
 def _fit_object_pose(
@@ -66,15 +67,7 @@ def _place(model: DrakeHandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
     x[model.object_q[:4]] = _wxyz(X_WO[:3, :3])
     x[model.object_q[4:]] = X_WO[:3, 3]
     if model.hand.floating:
-        model.set_q(x0)
-        tB = np.array(  # (n, 3)
-            [
-                model.plant.CalcRelativeTransform(model.plant_context, model.base_frame, model.tip_frames[f])
-                .translation()
-                .copy()
-                for f in task.fingers
-            ]
-        )
+        tB = _tips_B(model, x0)[[model.hand.fingers.index(f) for f in task.fingers]]  # (n, 3)
         tW = task.tips @ X_WO[:3, :3].T + X_WO[:3, 3]
         if len(task.fingers) == 1:
             X_WB0 = np.asarray(model.hand.X_WB, dtype=float)
@@ -84,6 +77,31 @@ def _place(model: DrakeHandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
         x[model.base_q[:4]] = _wxyz(R)
         x[model.base_q[4:]] = pos
     return x
+
+
+def _tips_B(model: DrakeHandModel, x0: Array) -> Array:
+    """(F, 3) every finger's tip-frame origin in the palm frame B at x0 [m], by Drake FK, in hand order.
+
+    The first attempt's start (the nominal posture, or a seed a caller passes again) is the same call after
+    call: the last :data:`START_TIPS_CACHE_SIZE` starts' tips are kept on the model (exactly what Drake
+    returned for that x0), a restart's perturbed start is computed.
+    """
+    key = x0.tobytes()
+    tB = model._start_tips.get(key)
+    if tB is None:
+        model.set_q(x0)
+        tB = np.array(
+            [
+                model.plant.CalcRelativeTransform(model.plant_context, model.base_frame, model.tip_frames[f])
+                .translation()
+                .copy()
+                for f in model.hand.fingers
+            ]
+        )
+        if len(model._start_tips) >= START_TIPS_CACHE_SIZE:
+            model._start_tips.pop(next(iter(model._start_tips)))  # the oldest
+        model._start_tips[key] = tB
+    return tB
 
 
 def _perturb(
@@ -351,9 +369,14 @@ def _kabsch(a: Array, b: Array) -> tuple[Array, Array]:
     """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (an SVD: ~20 µs)."""
     a_bar, b_bar = a.mean(axis=0), b.mean(axis=0)
     U, _, Vt = np.linalg.svd((b - b_bar).T @ (a - a_bar))
-    D = np.diag([1.0, 1.0, float(np.sign(np.linalg.det(U @ Vt))) or 1.0])
-    R = U @ D @ Vt
+    R = U @ Vt
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    if r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20) + r02 * (r10 * r21 - r11 * r20) < 0.0:
+        R = (U * _REFLECT_Z) @ Vt  # det(U Vᵀ) = −1: the nearest rotation, not a reflection
     return R, b_bar - R @ a_bar
+
+
+_REFLECT_Z = np.array([1.0, 1.0, -1.0])
 
 
 def _yaw_fit(c_W0: Array, t_W: Array) -> tuple[float, Array]:
