@@ -277,7 +277,8 @@ def _points(
     cached = rm.points.get(fingers)
     if cached is not None:
         return cached
-    parent, local, rows = [], [], []
+    parent, local = [], []
+    rows: list[tuple[int, str | None]] = []
     for i, f in enumerate(fingers):
         a, R_JT, p_JT = rm.frames[f]
         parent.append(a)
