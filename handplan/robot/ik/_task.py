@@ -16,6 +16,7 @@ from handplan.robot.ik._program import (
     _DISABLED_GRAVITY_FORMS,
     PAD_AXIS_LENGTH_M,
     TIP_CONSTRAINT_HALF_WIDTH_M,
+    _gravity_forms,
     _Program,
 )
 from handplan.robot.ik.result import ATTITUDE_TOLERANCE_RAD, PAD_ANGLE_TOLERANCE_RAD, TIP_TOLERANCE_M
@@ -39,12 +40,13 @@ def _check_inputs(
         raise GraspError(f"p_OC must have shape (n, 3), got {p.shape}")
     if n.shape != p.shape:
         raise GraspError(f"n_O must have the shape of p_OC {p.shape}, got {n.shape}")
-    if g.shape != (3,) or not np.all(np.isfinite(g)) or np.linalg.norm(g) < 1e-12:
+    g_norm = math.sqrt(g.dot(g)) if g.shape == (3,) else math.nan  # as np.linalg.norm sums
+    if g.shape != (3,) or not np.isfinite(g).all() or g_norm < 1e-12:
         raise GraspError(f"g_O must be a finite nonzero 3-vector, got {np.asarray(g_O)!r}")
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(n))):
+    if not (np.isfinite(p).all() and np.isfinite(n).all()):
         raise GraspError("p_OC and n_O must be finite")
-    norms = np.linalg.norm(n, axis=1)
-    if np.any(norms < 1e-12):
+    norms = np.sqrt((n * n).sum(axis=1))  # as np.linalg.norm(n, axis=1) sums
+    if (norms < 1e-12).any():
         raise GraspError(f"contact normals must be nonzero, got norms {norms}")
     fingers_t = tuple(hand.fingers[: p.shape[0]]) if fingers is None else tuple(fingers)
     for f in fingers_t:
@@ -57,7 +59,7 @@ def _check_inputs(
             f"{p.shape[0]} contacts but {len(fingers_t)} fingers {fingers_t} "
             f"(hand {hand.name} has {len(hand.fingers)}: {', '.join(hand.fingers)})"
         )
-    return p, n / norms[:, None], g / np.linalg.norm(g), fingers_t
+    return p, n / norms[:, None], g / g_norm, fingers_t
 
 
 @dataclass
@@ -68,7 +70,6 @@ class _Task:
     tips: Array  # (n, 3) tip-centre targets in O [m]
     normals: Array  # (n, 3) outward unit normals in O
     g: Array  # (3,) unit gravity direction in O
-    Qg: tuple[Array, Array, Array]  # gravity quadratic forms
     R0: Array  # (3, 3) R_WO with g down and yaw 0
     lower: Array  # (nq,) bounds on q (object pose pinned when fixed)
     upper: Array
@@ -78,6 +79,7 @@ class _Task:
     seed: int  # of solve_ik's restarts: the program's draw from default_rng(seed), the Jacobian stage's
     resolves: int | None = None  # collision re-solves allowed (None: one per configuration that penetrates)
     _rng: np.random.Generator | None = None
+    _Qg: tuple[Array, Array, Array] | None = None
 
     @property
     def rng(self) -> np.random.Generator:
@@ -85,6 +87,13 @@ class _Task:
         if self._rng is None:
             self._rng = np.random.default_rng(self.seed)
         return self._rng
+
+    @property
+    def Qg(self) -> tuple[Array, Array, Array]:
+        """The gravity quadratic forms of g (:func:`_gravity_forms`), made on first use (by the program)."""
+        if self._Qg is None:
+            self._Qg = _gravity_forms(self.g)
+        return self._Qg
 
     def tip(self, f: str) -> Array:
         return self.tips[self.fingers.index(f)]
@@ -115,20 +124,24 @@ class _Check:
 def _check(model: DrakeHandModel, q: Array, task: _Task, fingers: tuple[str, ...] | None = None) -> _Check:
     """Verify q by forward kinematics: tip errors, attitude and pad directions (of ``fingers``)."""
     fingers = task.fingers if fingers is None else fingers
-    idx = [task.fingers.index(f) for f in fingers]
     model.set_q(q)
+    plant, ctx, frame_O = model.plant, model.plant_context, model.object_frame
     errs, pad = [], 0.0
-    for f, i in zip(fingers, idx, strict=True):
-        X_OT = model.plant.CalcRelativeTransform(model.plant_context, model.object_frame, model.tip_frames[f])
-        errs.append(float(np.linalg.norm(X_OT.translation() - task.tips[i])))
+    for f in fingers:
+        i = task.fingers.index(f)
+        X_OT = plant.CalcRelativeTransform(ctx, frame_O, model.tip_frames[f])
+        e = X_OT.translation() - task.tips[i]
+        errs.append(math.sqrt(e.dot(e)))  # np.linalg.norm's sum, without its overhead
         if f in model.pad_axes:
             a = X_OT.rotation().matrix() @ model.pad_axes[f]
             pad = max(pad, float(math.acos(np.clip(-a @ task.normals[i], -1.0, 1.0))))
-    R_WO = model.object_frame.CalcPoseInWorld(model.plant_context).rotation().matrix()
+    R_WO = frame_O.CalcPoseInWorld(ctx).rotation().matrix()
     qh, lo, hi = q[model.hand_q], model.q_lower[model.hand_q], model.q_upper[model.hand_q]
-    viol = float(np.max(np.maximum(lo - qh, qh - hi), initial=0.0))
-    for i, m, mult, off in model.mimic:
-        viol = max(viol, abs(q[i] - mult * q[m] - off))
+    viol = float(np.maximum(lo - qh, qh - hi).max(initial=0.0))
+    if model.mimic:
+        qs = q.tolist()
+        for i, m, mult, off in model.mimic:
+            viol = max(viol, abs(qs[i] - mult * qs[m] - off))
     return _Check(np.array(errs), _angle_to_down(R_WO @ task.g), pad, viol)
 
 
@@ -165,5 +178,5 @@ def _solve_program(
 
 def _angle_to_down(v_W: Array) -> float:
     """Angle [rad] between v_W and −ẑ_W."""
-    v = v_W / np.linalg.norm(v_W)
-    return float(math.atan2(math.hypot(v[0], v[1]), -v[2]))
+    x, y, z = (v_W / math.sqrt(v_W.dot(v_W))).tolist()  # np.linalg.norm's sum, without its overhead
+    return math.atan2(math.hypot(x, y), -z)

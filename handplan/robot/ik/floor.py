@@ -35,7 +35,7 @@ def object_depth(model: DrakeHandModel, p_OC: Array, g_O: Array) -> float:
 
     The largest p·g_O over its collision geometry (when the model has one) and the contacts p_OC (n, 3).
     """
-    depth = float(np.max(np.asarray(p_OC, dtype=float) @ g_O))
+    depth = float((np.asarray(p_OC, dtype=float) @ g_O).max())
     if model.geometry is not None:
         depth = max(depth, model.geometry.support(g_O))
     return depth

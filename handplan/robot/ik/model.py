@@ -363,7 +363,8 @@ class DrakeHandModel:
 
     def q_dict(self, q: Array) -> dict[str, float]:
         """Joint name -> position of the hand's movable joints."""
-        return {n: float(q[self.joint_index[n]]) for n in self.joint_names}
+        values = q.tolist()
+        return {n: values[self.joint_index[n]] for n in self.joint_names}
 
     def q_full(
         self, q_named: Mapping[str, float], X_WB: ArrayLike | None = None, X_WO: ArrayLike | None = None

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from handplan.core._arrays import readonly as _readonly
 from handplan.core.statics import rotation_gravity_down
 from handplan.errors import GraspError
-from handplan.robot.ik._program import _gravity_forms
+from handplan.robot.ik._jacobian import _wxyz
 from handplan.robot.ik._restarts import DEFAULT_RESTARTS, _fit_object_pose, _place, _Search, _solve_clean
 from handplan.robot.ik._task import _angle_to_down, _Check, _check, _check_inputs, _Task
 from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, TIP_GAP_TOLERANCE_M, Clearance, tip_gaps
@@ -26,6 +26,9 @@ Array = NDArray[np.float64]
 
 
 TIP_GAP_REPORT_M = 0.005  # tip-object pairs farther than this are not measured for the touch check [m]
+OVERLAP_SCREEN_MARGIN_M = (
+    1e-9  # the tip-overlap screen's margin over rounding (a pair this near is measured) [m]
+)
 
 
 def solve_ik(
@@ -103,8 +106,10 @@ def solve_ik(
             X_WO0[:3, 3] = np.asarray(p_WO, dtype=float).reshape(3)
         lower, upper = model.q_lower.copy(), model.q_upper.copy()
         depth = object_depth(model, p, g)  # how far the object reaches below its origin at this attitude
-        if fixed_X_WO is not None:
-            lower[model.object_q] = upper[model.object_q] = model.q_full({}, X_WO=fixed_X_WO)[model.object_q]
+        if fixed_X_WO is not None:  # its 7 positions (quaternion wxyz, then xyz), as q_full sets them
+            lower[model.object_q] = upper[model.object_q] = np.concatenate(
+                (_wxyz(fixed_X_WO[:3, :3]), fixed_X_WO[:3, 3])
+            )
         elif p_WO is not None:  # fixed-base hand: the object's position is given, its yaw stays free
             lower[model.object_q[4:]] = upper[model.object_q[4:]] = np.asarray(p_WO, dtype=float).reshape(3)
         elif hand.floor is not None:  # a free object stays above the floor the base stands on
@@ -116,7 +121,6 @@ def solve_ik(
             targets,
             n,
             g,
-            _gravity_forms(g),
             R0,
             lower,
             upper,
@@ -149,10 +153,13 @@ def solve_ik(
             if far:
                 success = False
                 reason = "; ".join(_gap_reason(f, d) for f, d in far.items())
+        model.set_q(q)
         X_WB = (
-            model.pose_in_world(q, model.base_frame) if hand.floating else np.asarray(hand.X_WB, dtype=float)
+            model.base_frame.CalcPoseInWorld(model.plant_context).GetAsMatrix4()
+            if hand.floating
+            else np.asarray(hand.X_WB, dtype=float)
         )
-        X_WO = model.pose_in_world(q, model.object_frame)
+        X_WO = model.object_frame.CalcPoseInWorld(model.plant_context).GetAsMatrix4()
         q_named = model.q_dict(q)
     return IKResult(
         success=bool(success),
@@ -181,6 +188,16 @@ def _overlapping_tips(model: DrakeHandModel, task: _Task) -> str:
     """
     r = float(model.hand.tip_radius)
     if r <= 0.0:
+        return ""
+    # a screen on squared distances in Python floats (the targets are seldom near): only a pair within
+    # 2r (and a rounding margin) of each other is measured as below
+    near = 2.0 * r - PENETRATION_TOLERANCE_M + OVERLAP_SCREEN_MARGIN_M
+    t = task.tips.tolist()
+    if all(
+        (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2 >= near * near
+        for i, a in enumerate(t)
+        for b in t[i + 1 :]
+    ):
         return ""
     worst: tuple[float, int, int] | None = None
     for i in range(len(task.fingers)):
