@@ -312,9 +312,11 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     """
     if not model.hand.floating:
         return
-    rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
+    rng: np.random.Generator | None = None  # made for the first restart (~20 us; most solves need none)
     for k in range(min(REACH_STARTS, task.restarts + 1)):
-        x = x0 if k == 0 else _restart_start(model, task, x0, rng, k)
+        if k > 0 and rng is None:
+            rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
+        x = x0 if rng is None else _restart_start(model, task, x0, rng, k)
         converged, q = reach(model, task, x)
         if converged and (check := _check(model, q, task)).ok:
             yield _Candidate(True, q, x, k, "Jacobian stage", REACH_SOLVER_NAME, check)
