@@ -27,7 +27,7 @@ The Jacobian stage (``_jacobian``, compiled in ``_reach_kernel``) comes first: a
 solve of the same tips and pads by the hand's joint tree (Pinocchio's placements and axes), the
 attitude exact by construction (R_WO = R_z(ψ) R0), joint limits kept by projection and mimic joints
 following their parents, from the first attempt's start and up to three restarts (its own random
-stream); ~0.1 ms a start. What it reaches is verified and measured exactly as below; a clean one is the
+stream); ~0.02–0.04 ms a start. What it reaches is verified and measured exactly as below; a clean one is the
 answer (``solver`` "LM"). With the object's pose fixed (and a hand not solved finger by finger), one that
 penetrates is handed to the collision re-solve (SNOPT) once: at once when it is at most 5 mm inside,
 else the least deep after the stage's other starts. Then, or when it reaches nothing, the program's

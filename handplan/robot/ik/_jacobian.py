@@ -8,7 +8,7 @@ inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO 2011; ν shri
 E and grows after one that does not, which is then not taken). Forward kinematics and the point Jacobians
 come from the hand's joint tree as Pinocchio parses the URDF (joint placements, axes, parents, the tip
 frames' placements; :class:`ReachModel`), evaluated by one compiled kernel
-(:mod:`~handplan.robot.ik._reach_kernel`): a start costs ~0.1 ms.
+(:mod:`~handplan.robot.ik._reach_kernel`): a start costs ~0.02–0.04 ms.
 
 The attitude holds by construction: the object's rotation is R_WO = R_z(ψ) R0 with R0 g_O = −ẑ_W, so
 R_WO g_O = −ẑ_W whatever ψ. The variables are the independent hand joints, a floating palm's pose (a
@@ -73,7 +73,8 @@ class ReachModel:
         drake_q: (nj,) the Drake q index of each joint.
         free: (k,) Drake indices of the variable joints (the hand's movable joints but mimic children).
         lower, upper: (k,) their bounds, narrowed so that each mimic child stays within its own.
-        C, c0: (nj, k), (nj,) joint values jv = C z + c0 of the variables z.
+        C, c0: (nj, k), (nj,) joint values jv = C z + c0 of the variables z (a row of C has at most one
+            nonzero: a joint is a variable, a mimic of one, or fixed at its offset).
         frames: finger -> (parent joint index, (3, 3) rotation, (3,) translation) of its tip frame.
         links: link name -> (joint index, (3, 3) rotation, (3,) translation) of the link's frame in the
             frame of the joint that moves it (−1: the palm), for points on any link (the collision push).

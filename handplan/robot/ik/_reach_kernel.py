@@ -6,6 +6,11 @@ point Jacobians, and the damped Gauss–Newton iteration with its projection on 
 call in a fresh environment compiles it (a few seconds) into ``__pycache__`` next to this file; later
 processes load the machine code. Kept in one file: numba's cache is invalidated per file.
 
+The products and the step's linear solve are written out as loops into buffers made once per call: at
+these sizes (a dozen residuals, two dozen variables) a BLAS or LAPACK call and the arrays it allocates cost
+more than the arithmetic. The step solves (J Jᵀ + λI) y = r by Cholesky (the matrix is symmetric positive
+definite for λ > 0).
+
 Variables: z (k,) the independent joints (joint values jv = C z + c0: mimic joints follow their parents),
 then a floating palm's world-frame increment (δp, δω) (p_B += δp, R_WB ← exp([δω]×) R_WB), then the
 object's yaw ψ (R_WO = R_z(ψ) R0), then its position p_WO. Residual: r_i = p_W,i − (R_WO t_O,i + p_WO).
@@ -30,14 +35,20 @@ P_TOL2, P_MAX_IT, P_BIAS, P_NU0, P_SHRINK, P_GROW, P_NU_MIN, P_NU_MAX, P_MAX_REJ
 @_jit
 def _rotation(axis, angle):  # noqa: ANN001, ANN202
     """(3, 3) rotation by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
+    R = np.empty((3, 3))
+    _rotation_into(R, axis, angle)
+    return R
+
+
+@_jit
+def _rotation_into(R, axis, angle):  # noqa: ANN001, ANN202
+    """Fill R (3, 3) with the rotation by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
     x, y, z = axis[0], axis[1], axis[2]
     c, s = math.cos(angle), math.sin(angle)
     t = 1.0 - c
-    R = np.empty((3, 3))
     R[0, 0], R[0, 1], R[0, 2] = c + x * x * t, x * y * t - z * s, x * z * t + y * s
     R[1, 0], R[1, 1], R[1, 2] = y * x * t + z * s, c + y * y * t, y * z * t - x * s
     R[2, 0], R[2, 1], R[2, 2] = z * x * t - y * s, z * y * t + x * s, c + z * z * t
-    return R
 
 
 @_jit
@@ -68,28 +79,33 @@ def _evaluate(  # noqa: ANN202, PLR0913
     op,
     r,
     J,
+    jcol,
 ):
     """Fill r (3m,) and J (3m, n_vars) at the state; oR (nj, 3, 3), op (nj, 3): joint frames in W.
 
     Joint j's frame is its parent's (the palm's for parent −1) times its placement (pl_R[j], pl_p[j]),
-    then its motion: a rotation by jv[j] about axes[j], or a translation jv[j]·axes[j].
+    then its motion: a rotation by jv[j] about axes[j], or a translation jv[j]·axes[j]. ``jcol`` (nj,):
+    the one column of C's row j that is not zero (−1: none), from :func:`_coupling_columns`.
     """
     nj = parents.shape[0]
     k = z.shape[0]
-    jv = C @ z + c0
+    jv = np.empty(nj)  # jv = C z + c0, one term a row
+    for j in range(nj):
+        c = jcol[j]
+        jv[j] = (C[j, c] * z[c] if c >= 0 else 0.0) + c0[j]
     Rm = np.empty((3, 3))
+    Rq = np.empty((3, 3))
     for j in range(nj):
         a = parents[j]
         Rp = R_WB if a < 0 else oR[a]
         pp = p_WB if a < 0 else op[a]
         # oR[j] = Rp pl_R[j] (motion), op[j] = pp + Rp pl_p[j] (+ motion); 3×3 products written out
-        # (numba's @ calls BLAS, whose per-call cost dominates at this size)
         for u in range(3):
             op[j, u] = pp[u] + Rp[u, 0] * pl_p[j, 0] + Rp[u, 1] * pl_p[j, 1] + Rp[u, 2] * pl_p[j, 2]
             for v in range(3):
                 Rm[u, v] = Rp[u, 0] * pl_R[j, 0, v] + Rp[u, 1] * pl_R[j, 1, v] + Rp[u, 2] * pl_R[j, 2, v]
         if kinds[j] == REVOLUTE:
-            Rq = _rotation(axes[j], jv[j])
+            _rotation_into(Rq, axes[j], jv[j])
             for u in range(3):
                 for v in range(3):
                     oR[j, u, v] = Rm[u, 0] * Rq[0, v] + Rm[u, 1] * Rq[1, v] + Rm[u, 2] * Rq[2, v]
@@ -100,8 +116,11 @@ def _evaluate(  # noqa: ANN202, PLR0913
                     oR[j, u, v] = Rm[u, v]
     if yaw_free:
         c, s = math.cos(psi), math.sin(psi)
-        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        R_WO = Rz @ R0
+        R_WO = np.empty((3, 3))
+        for v in range(3):  # R_z(ψ) R0
+            R_WO[0, v] = c * R0[0, v] - s * R0[1, v]
+            R_WO[1, v] = s * R0[0, v] + c * R0[1, v]
+            R_WO[2, v] = R0[2, v]
     else:
         R_WO = R_fixed
     m = pt_parent.shape[0]
@@ -130,7 +149,11 @@ def _evaluate(  # noqa: ANN202, PLR0913
                     Jj[2, j] = w0 * v1 - w1 * v0
                 else:
                     Jj[0, j], Jj[1, j], Jj[2, j] = w0, w1, w2
-        J[3 * i : 3 * i + 3, :k] = Jj @ C
+        for j in range(nj):  # J[3i:3i+3, :k] = Jj C (J zeroed above), one term a joint that moves the point
+            c = jcol[j]
+            if support[i, j] and c >= 0:
+                for u in range(3):
+                    J[3 * i + u, c] += Jj[u, j] * C[j, c]
         col = k
         if floating:
             v = p - p_WB
@@ -201,8 +224,22 @@ def evaluate_points(  # noqa: ANN202, PLR0913
         op,
         r,
         J,
+        _coupling_columns(C),
     )
     return r, J
+
+
+@_jit
+def _coupling_columns(C):  # noqa: ANN001, ANN202
+    """(nj,) the column of each row of C that is not zero, −1 for none (a row has at most one)."""
+    nj, k = C.shape
+    jcol = np.full(nj, -1, dtype=np.int64)
+    for j in range(nj):
+        for c in range(k):
+            if C[j, c] != 0.0:
+                jcol[j] = c
+                break
+    return jcol
 
 
 @_jit
@@ -214,6 +251,62 @@ def _so3_exp(w):  # noqa: ANN001, ANN202
         R[1, 0], R[2, 0], R[2, 1] = w[2], -w[1], w[0]
         return R
     return _rotation(w / th, th)
+
+
+@_jit
+def _half_square(r):  # noqa: ANN001, ANN202
+    """½|r|²."""
+    acc = 0.0
+    for d in range(r.shape[0]):
+        acc += r[d] * r[d]
+    return 0.5 * acc
+
+
+@_jit
+def _damped_step(Jf, r, lam, L, y, dz):  # noqa: ANN001, ANN202
+    """Fill dz (n_vars,) with −Jfᵀ (Jf Jfᵀ + λI)⁻¹ r; L (n, n) and y (n,) are scratch.
+
+    Cholesky of the symmetric positive definite Jf Jfᵀ + λI (λ > 0) in L's lower triangle, then the two
+    triangular solves. A pivot that rounding leaves non-positive gives dz = 0 (a step that is rejected,
+    after which λ grows).
+    """
+    n, n_vars = Jf.shape
+    for a in range(n):  # L = Jf Jfᵀ + λI, lower triangle
+        for b in range(a + 1):
+            acc = 0.0
+            for c in range(n_vars):
+                acc += Jf[a, c] * Jf[b, c]
+            L[a, b] = acc
+        L[a, a] += lam
+    for j in range(n):
+        acc = L[j, j]
+        for c in range(j):
+            acc -= L[j, c] * L[j, c]
+        if not acc > 0.0:
+            dz[:] = 0.0
+            return
+        d = math.sqrt(acc)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            acc = L[i, j]
+            for c in range(j):
+                acc -= L[i, c] * L[j, c]
+            L[i, j] = acc / d
+    for i in range(n):  # L w = r
+        acc = r[i]
+        for c in range(i):
+            acc -= L[i, c] * y[c]
+        y[i] = acc / L[i, i]
+    for i in range(n - 1, -1, -1):  # Lᵀ y = w
+        acc = y[i]
+        for c in range(i + 1, n):
+            acc -= L[c, i] * y[c]
+        y[i] = acc / L[i, i]
+    for c in range(n_vars):  # dz = −Jfᵀ y
+        acc = 0.0
+        for d in range(n):
+            acc += Jf[d, c] * y[d]
+        dz[c] = -acc
 
 
 @_jit
@@ -255,8 +348,15 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
     J = np.empty((n, n_vars))
     r_t = np.empty(n)
     J_t = np.empty((n, n_vars))
+    Jf = np.empty((n, n_vars))
+    L = np.empty((n, n))
+    y = np.empty(n)
+    dz = np.empty(n_vars)
+    held = np.zeros(k, dtype=np.bool_)
+    jcol = _coupling_columns(C)
     z = np.minimum(np.maximum(z0.copy(), lower), upper)
     R_WB, p_WB, psi, p_WO = R_WB0.copy(), p_WB0.copy(), psi0, p_WO0.copy()
+    z_t, R_t, p_t, pO_t = np.empty(k), R_WB0.copy(), p_WB0.copy(), p_WO0.copy()
     _evaluate(
         pl_R,
         pl_p,
@@ -284,8 +384,9 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
         op,
         r,
         J,
+        jcol,
     )
-    E = 0.5 * (r @ r)
+    E = _half_square(r)
     nu = prm[P_NU0]
     rejected = 0
     max_it = int(prm[P_MAX_IT])
@@ -294,17 +395,13 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
     history[0] = E
     accepted = 0
     it = 0
-    A = np.empty((n, n))
     while it < max_it and 2.0 * E > prm[P_TOL2]:
         it += 1
         lam = nu * (E + prm[P_BIAS])
-        Jf = J.copy()
-        held = np.zeros(k, dtype=np.bool_)
+        Jf[:, :] = J
+        held[:] = False
         for rep in range(2):  # the second pass freezes the joints the first step pushes past a bound
-            A[:, :] = Jf @ Jf.T
-            for d in range(n):
-                A[d, d] += lam
-            dz = -(Jf.T @ np.linalg.solve(A, r))
+            _damped_step(Jf, r, lam, L, y, dz)
             if rep == 1:
                 break
             any_held = False
@@ -317,23 +414,29 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
                     Jf[:, j] = 0.0
             if not any_held:
                 break
-        for j in range(k):
-            if held[j]:
-                dz[j] = 0.0
-        z_t = np.minimum(np.maximum(z + dz[:k], lower), upper)
+        for j in range(k):  # the step, projected on the box (NaN passes, as np.minimum/np.maximum)
+            zj = z[j] if held[j] else z[j] + dz[j]
+            if zj < lower[j]:
+                zj = lower[j]
+            if zj > upper[j]:
+                zj = upper[j]
+            z_t[j] = zj
         col = k
-        R_t, p_t = R_WB, p_WB
         if floating:
-            p_t = p_WB + dz[col : col + 3]
-            R_t = _so3_exp(dz[col + 3 : col + 6]) @ R_WB
+            for d in range(3):
+                p_t[d] = p_WB[d] + dz[col + d]
+            E_R = _so3_exp(dz[col + 3 : col + 6])
+            for u in range(3):  # R_t = exp([δω]×) R_WB
+                for v in range(3):
+                    R_t[u, v] = E_R[u, 0] * R_WB[0, v] + E_R[u, 1] * R_WB[1, v] + E_R[u, 2] * R_WB[2, v]
             col += 6
         psi_t = psi
         if yaw_free:
             psi_t = psi + dz[col]
             col += 1
-        pO_t = p_WO
         if pos_free:
-            pO_t = p_WO + dz[col : col + 3]
+            for d in range(3):
+                pO_t[d] = p_WO[d] + dz[col + d]
         _evaluate(
             pl_R,
             pl_p,
@@ -361,12 +464,18 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
             op,
             r_t,
             J_t,
+            jcol,
         )
-        E_t = 0.5 * (r_t @ r_t)
+        E_t = _half_square(r_t)
         if E_t < E:
-            z, R_WB, p_WB, psi, p_WO, E = z_t, R_t, p_t, psi_t, pO_t, E_t
-            r[:] = r_t
-            J[:, :] = J_t
+            z[:] = z_t
+            R_WB[:, :] = R_t
+            p_WB[:] = p_t
+            psi = psi_t
+            p_WO[:] = pO_t
+            E = E_t
+            r, r_t = r_t, r
+            J, J_t = J_t, J
             nu = max(nu * prm[P_SHRINK], prm[P_NU_MIN])
             rejected = 0
             accepted += 1

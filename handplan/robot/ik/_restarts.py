@@ -153,7 +153,7 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     hand, or ``X_WO_fixed``) and a hand that is not solved finger by finger, one of them that penetrates
     by at most :data:`SHALLOW_DEPTH_M` is re-solved at once with the pairs bounded (``collision``; its
     other starts' configurations are seldom cleaner, and a shallow one is re-solved in a few ms); a
-    deeper one waits, as the next start (~0.5 ms) may be clean: when none is, the least deep is
+    deeper one waits, as the next start (~0.2 ms with its check) may be clean: when none is, the least deep is
     re-solved once. Then the program's restarts run as they would without the stage. A program
     configuration that penetrates is re-solved at once: warm-started at it the first time, and, when a
     later restart's kinematic solve lands on the same configuration again (the posture cost often draws
