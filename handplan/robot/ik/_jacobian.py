@@ -438,18 +438,19 @@ def _support(rm: ReachModel, parent: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the Jacobian stage's kernel, so the first solve is fast.
+    """Compile (or load from numba's cache) the Jacobian stage's kernels, so the first solve is fast.
 
-    A fresh environment compiles it in a few seconds (``make install`` calls this once); later processes
+    A fresh environment compiles them in a few seconds (``make install`` calls this once); later processes
     load the machine code from ``handplan/robot/ik/__pycache__``.
     """
-    from handplan.robot.ik._reach_kernel import evaluate_points, reach_kernel
+    from handplan.robot.ik._reach_kernel import evaluate_points, kabsch, reach_kernel
 
     eye, z3 = np.eye(3), np.zeros(3)
     tree = (eye[None], z3[None], np.array([-1]), np.array([0]), np.array([[0.0, 0.0, 1.0]]))
     pt = (np.array([0]), np.array([[0.1, 0.0, 0.0]]), np.ones((1, 1), dtype=np.bool_))
     coupling = (np.ones((1, 1)), np.zeros(1))
     evaluate_points(*tree, *pt, *coupling, np.zeros(1), eye, z3, True)
+    kabsch(eye, eye + 0.1)
     reach_kernel(
         *tree,
         *pt,

@@ -6,6 +6,8 @@ point Jacobians, and the damped Gauss–Newton iteration with its projection on 
 call in a fresh environment compiles it (a few seconds) into ``__pycache__`` next to this file; later
 processes load the machine code. Kept in one file: numba's cache is invalidated per file.
 
+:func:`kabsch`, the fit that places a floating palm for a start, is compiled here too.
+
 The products and the step's linear solve are written out as loops into buffers made once per call: at
 these sizes (a dozen residuals, two dozen variables) a BLAS or LAPACK call and the arrays it allocates cost
 more than the arithmetic. The step solves (J Jᵀ + λI) y = r by Cholesky (the matrix is symmetric positive
@@ -491,3 +493,45 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
     U, _, Vt = np.linalg.svd(R_WB)
     R_WB = U @ Vt
     return 2.0 * E <= prm[P_TOL2], z, R_WB, p_WB, psi, p_WO, it
+
+
+@_jit
+def kabsch(a, b):  # noqa: ANN001, ANN202
+    """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (Kabsch).
+
+    The SVD H = U S Vᵀ of the centred sets' covariance gives R = U Vᵀ, with U's last column flipped when
+    that is a reflection (det −1).
+    """
+    n = a.shape[0]
+    a_bar, b_bar = np.zeros(3), np.zeros(3)
+    for i in range(n):
+        for u in range(3):
+            a_bar[u] += a[i, u]
+            b_bar[u] += b[i, u]
+    for u in range(3):
+        a_bar[u] /= n
+        b_bar[u] /= n
+    H = np.zeros((3, 3))  # Σ (b_i − b̄)(a_i − ā)ᵀ
+    for i in range(n):
+        for u in range(3):
+            for v in range(3):
+                H[u, v] += (b[i, u] - b_bar[u]) * (a[i, v] - a_bar[v])
+    U, _, Vt = np.linalg.svd(H)
+    R = np.empty((3, 3))
+    for flip in range(2):
+        for u in range(3):
+            for v in range(3):
+                R[u, v] = U[u, 0] * Vt[0, v] + U[u, 1] * Vt[1, v] + U[u, 2] * Vt[2, v]
+        det = (
+            R[0, 0] * (R[1, 1] * R[2, 2] - R[1, 2] * R[2, 1])
+            - R[0, 1] * (R[1, 0] * R[2, 2] - R[1, 2] * R[2, 0])
+            + R[0, 2] * (R[1, 0] * R[2, 1] - R[1, 1] * R[2, 0])
+        )
+        if flip == 1 or det >= 0.0:
+            break
+        for u in range(3):  # the nearest rotation, not a reflection
+            U[u, 2] = -U[u, 2]
+    p = np.empty(3)
+    for u in range(3):
+        p[u] = b_bar[u] - (R[u, 0] * a_bar[0] + R[u, 1] * a_bar[1] + R[u, 2] * a_bar[2])
+    return R, p

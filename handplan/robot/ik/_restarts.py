@@ -368,17 +368,11 @@ def _per_finger_candidates(
 
 
 def _kabsch(a: Array, b: Array) -> tuple[Array, Array]:
-    """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (an SVD: ~20 µs)."""
-    a_bar, b_bar = a.mean(axis=0), b.mean(axis=0)
-    U, _, Vt = np.linalg.svd((b - b_bar).T @ (a - a_bar))
-    R = U @ Vt
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
-    if r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20) + r02 * (r10 * r21 - r11 * r20) < 0.0:
-        R = (U * _REFLECT_Z) @ Vt  # det(U Vᵀ) = −1: the nearest rotation, not a reflection
-    return R, b_bar - R @ a_bar
+    """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (compiled: ~4 µs)."""
+    from handplan.robot.ik._reach_kernel import kabsch
 
-
-_REFLECT_Z = np.array([1.0, 1.0, -1.0])
+    R, p = kabsch(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float))
+    return R, p
 
 
 def _yaw_fit(c_W0: Array, t_W: Array) -> tuple[float, Array]:
