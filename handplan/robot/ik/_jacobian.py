@@ -33,7 +33,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from handplan.core.rotations import rotation_z
 from handplan.errors import HandError
 from handplan.robot.ik._program import PAD_AXIS_LENGTH_M
 from handplan.robot.ik.result import TIP_TOLERANCE_M
@@ -78,6 +77,7 @@ class ReachModel:
         frames: finger -> (parent joint index, (3, 3) rotation, (3,) translation) of its tip frame.
         links: link name -> (joint index, (3, 3) rotation, (3,) translation) of the link's frame in the
             frame of the joint that moves it (−1: the palm), for points on any link (the collision push).
+        X_WB: (4, 4) the hand's mount (a floating palm's pose is in q instead).
         points: fingers -> the Jacobian stage's points for them (:func:`_points`), made on first use.
     """
 
@@ -95,6 +95,7 @@ class ReachModel:
     c0: Array = field(default_factory=lambda: np.zeros(0))
     frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
     links: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
+    X_WB: Array = field(default_factory=lambda: np.eye(4))
     points: dict[tuple[str, ...], tuple[NDArray[np.int64], Array, NDArray[np.bool_], tuple[Any, ...]]] = (
         field(default_factory=dict)
     )
@@ -198,6 +199,7 @@ def _build(model: DrakeHandModel) -> ReachModel:
         c0,
         frames,
         links,
+        np.array(hand.X_WB, dtype=float),
     )
 
 
@@ -207,7 +209,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     ``q`` is x with the hand joints, a floating palm and a free object moved; the object keeps R_WO =
     R_z(ψ) R0. The caller verifies it with Drake (the stage's own convergence is not the promise).
     """
-    from handplan.robot.ik._reach_kernel import reach_kernel
+    from handplan.robot.ik._reach_kernel import reach_q
 
     rm = reach_model(model)
     if not rm.supported:
@@ -220,14 +222,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         targets = np.array([task.tips[i] if f is None else task.pad(f) for i, f in pads])
     else:
         targets = np.ascontiguousarray(task.tips)
-    R_WO_x = _rotation_wxyz(x[model.object_q[:4]])
-    M = R_WO_x @ task.R0.T  # R_z(ψ) for an object at the gravity attitude
-    if floating:
-        R_WB, p_WB = _rotation_wxyz(x[model.base_q[:4]]), x[model.base_q[4:]]
-    else:
-        X_WB = np.asarray(model.hand.X_WB, dtype=float)
-        R_WB, p_WB = np.ascontiguousarray(X_WB[:3, :3]), X_WB[:3, 3]
-    converged, z, R_WB, p_WB, psi, p_WO, _ = reach_kernel(
+    converged, q = reach_q(
         rm.pl_R,
         rm.pl_p,
         rm.parents,
@@ -240,29 +235,19 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         rm.c0,
         rm.lower,
         rm.upper,
-        x[rm.free],
-        R_WB,
-        np.ascontiguousarray(p_WB),
+        rm.drake_q,
+        rm.free,
+        model.base_q,
+        model.object_q,
+        np.ascontiguousarray(x, dtype=float),
+        rm.X_WB,
         floating,
         yaw_free,
         pos_free,
         np.ascontiguousarray(task.R0),
-        float(np.arctan2(M[1, 0], M[0, 0])),
-        np.ascontiguousarray(x[model.object_q[4:]]),
         targets,
-        R_WO_x,
         _PARAMS,
     )
-    q = x.copy()
-    q[rm.free] = z
-    for i, m, mult, off in model.mimic:
-        q[i] = mult * q[m] + off
-    if floating:
-        q[model.base_q[:4]] = _wxyz(R_WB)
-        q[model.base_q[4:]] = p_WB
-    if yaw_free:
-        q[model.object_q[:4]] = _wxyz(rotation_z(float(psi)) @ task.R0)
-        q[model.object_q[4:]] = p_WO
     return bool(converged), q
 
 
@@ -443,7 +428,7 @@ def warm_up() -> None:
     A fresh environment compiles them in a few seconds (``make install`` calls this once); later processes
     load the machine code from ``handplan/robot/ik/__pycache__``.
     """
-    from handplan.robot.ik._reach_kernel import evaluate_points, kabsch, reach_kernel
+    from handplan.robot.ik._reach_kernel import evaluate_points, kabsch, reach_q
 
     eye, z3 = np.eye(3), np.zeros(3)
     tree = (eye[None], z3[None], np.array([-1]), np.array([0]), np.array([[0.0, 0.0, 1.0]]))
@@ -451,22 +436,28 @@ def warm_up() -> None:
     coupling = (np.ones((1, 1)), np.zeros(1))
     evaluate_points(*tree, *pt, *coupling, np.zeros(1), eye, z3, True)
     kabsch(eye, eye + 0.1)
-    reach_kernel(
+    x = np.array(
+        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    )  # joint, palm, object
+    indices = (
+        np.array([0]),
+        np.array([0]),
+        np.arange(1, 8),
+        np.arange(8, 15),
+    )  # drake_q, free, base_q, object_q
+    reach_q(
         *tree,
         *pt,
         *coupling,
         np.array([-1.0]),
         np.array([1.0]),
-        np.zeros(1),
-        eye,
-        z3,
+        *indices,
+        x,
+        np.eye(4),
         True,
         True,
         True,
         eye,
-        0.0,
-        z3,
         np.array([[0.0, 0.1, 0.0]]),
-        eye,
         _PARAMS,
     )

@@ -6,7 +6,8 @@ point Jacobians, and the damped Gauss–Newton iteration with its projection on 
 call in a fresh environment compiles it (a few seconds) into ``__pycache__`` next to this file; later
 processes load the machine code. Kept in one file: numba's cache is invalidated per file.
 
-:func:`kabsch`, the fit that places a floating palm for a start, is compiled here too.
+:func:`reach_q` wraps it for a full position vector (the quaternions of the palm and the object in and
+out); :func:`kabsch`, the fit that places a floating palm for a start, is compiled here too.
 
 The products and the step's linear solve are written out as loops into buffers made once per call: at
 these sizes (a dozen residuals, two dozen variables) a BLAS or LAPACK call and the arrays it allocates cost
@@ -535,3 +536,160 @@ def kabsch(a, b):  # noqa: ANN001, ANN202
     for u in range(3):
         p[u] = b_bar[u] - (R[u, 0] * a_bar[0] + R[u, 1] * a_bar[1] + R[u, 2] * a_bar[2])
     return R, p
+
+
+@_jit
+def _rotation_of_quaternion(q, i):  # noqa: ANN001, ANN202
+    """(3, 3) rotation of the unit quaternion (w, x, y, z) at q[i[0]], …, q[i[3]] (normalized here)."""
+    w, x, y, z = q[i[0]], q[i[1]], q[i[2]], q[i[3]]
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+    R[1, 0], R[1, 1], R[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+    R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+    return R
+
+
+@_jit
+def _quaternion_into(q, i, R):  # noqa: ANN001, ANN202
+    """Write the unit quaternion (w, x, y, z), w ≥ 0, of the rotation R into q[i[0]], …, q[i[3]] (Shepperd)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    v = np.empty(4)
+    if tr >= R[0, 0] and tr >= R[1, 1] and tr >= R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        v[0], v[1], v[2], v[3] = (
+            0.25 * s,
+            (R[2, 1] - R[1, 2]) / s,
+            (R[0, 2] - R[2, 0]) / s,
+            (R[1, 0] - R[0, 1]) / s,
+        )
+    elif R[0, 0] >= R[1, 1] and R[0, 0] >= R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        v[0], v[1], v[2], v[3] = (
+            (R[2, 1] - R[1, 2]) / s,
+            0.25 * s,
+            (R[0, 1] + R[1, 0]) / s,
+            (R[0, 2] + R[2, 0]) / s,
+        )
+    elif R[1, 1] >= R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        v[0], v[1], v[2], v[3] = (
+            (R[0, 2] - R[2, 0]) / s,
+            (R[0, 1] + R[1, 0]) / s,
+            0.25 * s,
+            (R[1, 2] + R[2, 1]) / s,
+        )
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        v[0], v[1], v[2], v[3] = (
+            (R[1, 0] - R[0, 1]) / s,
+            (R[0, 2] + R[2, 0]) / s,
+            (R[1, 2] + R[2, 1]) / s,
+            0.25 * s,
+        )
+    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3])
+    sign = -1.0 if v[0] < 0.0 else 1.0
+    for d in range(4):
+        q[i[d]] = sign * v[d] / norm
+
+
+@_jit
+def reach_q(  # noqa: ANN202, PLR0913
+    pl_R,
+    pl_p,
+    parents,
+    kinds,
+    axes,
+    pt_parent,
+    pt_local,
+    support,
+    C,
+    c0,
+    lower,
+    upper,
+    drake_q,
+    free,
+    base_q,
+    object_q,
+    x,
+    X_WB,
+    floating,
+    yaw_free,
+    pos_free,
+    R0,
+    t_O,
+    prm,
+):
+    """:func:`reach_kernel` from the full position vector x; (converged, q).
+
+    The start: the free joints x[free], a floating palm's quaternion and position x[base_q] (else the
+    mount X_WB (4, 4)), the object's x[object_q] (its yaw ψ read from R_WO R0ᵀ = R_z(ψ)). q is x with every
+    hand joint x[drake_q[j]] = (C z + c0)[j] (mimic joints follow), the palm and a free object moved.
+    """
+    R_WO = _rotation_of_quaternion(x, object_q)
+    if floating:
+        R_WB = _rotation_of_quaternion(x, base_q)
+        p_WB = np.empty(3)
+        for d in range(3):
+            p_WB[d] = x[base_q[4 + d]]
+    else:
+        R_WB = X_WB[:3, :3].copy()
+        p_WB = X_WB[:3, 3].copy()
+    psi0 = 0.0
+    if yaw_free:  # R_z(ψ) = R_WO R0ᵀ
+        m00 = R_WO[0, 0] * R0[0, 0] + R_WO[0, 1] * R0[0, 1] + R_WO[0, 2] * R0[0, 2]
+        m10 = R_WO[1, 0] * R0[0, 0] + R_WO[1, 1] * R0[0, 1] + R_WO[1, 2] * R0[0, 2]
+        psi0 = math.atan2(m10, m00)
+    p_WO0 = np.empty(3)
+    for d in range(3):
+        p_WO0[d] = x[object_q[4 + d]]
+    z0 = np.empty(free.shape[0])
+    for c in range(free.shape[0]):
+        z0[c] = x[free[c]]
+    converged, z, R_WB, p_WB, psi, p_WO, _ = reach_kernel(
+        pl_R,
+        pl_p,
+        parents,
+        kinds,
+        axes,
+        pt_parent,
+        pt_local,
+        support,
+        C,
+        c0,
+        lower,
+        upper,
+        z0,
+        R_WB,
+        p_WB,
+        floating,
+        yaw_free,
+        pos_free,
+        R0,
+        psi0,
+        p_WO0,
+        t_O,
+        R_WO,
+        prm,
+    )
+    q = x.copy()
+    jcol = _coupling_columns(C)
+    for j in range(drake_q.shape[0]):
+        c = jcol[j]
+        q[drake_q[j]] = (C[j, c] * z[c] if c >= 0 else 0.0) + c0[j]
+    if floating:
+        _quaternion_into(q, base_q, R_WB)
+        for d in range(3):
+            q[base_q[4 + d]] = p_WB[d]
+    if yaw_free:
+        c, s = math.cos(psi), math.sin(psi)
+        R = np.empty((3, 3))
+        for v in range(3):  # R_z(ψ) R0
+            R[0, v] = c * R0[0, v] - s * R0[1, v]
+            R[1, v] = s * R0[0, v] + c * R0[1, v]
+            R[2, v] = R0[2, v]
+        _quaternion_into(q, object_q, R)
+        for d in range(3):
+            q[object_q[4 + d]] = p_WO[d]
+    return converged, q
