@@ -428,36 +428,33 @@ def warm_up() -> None:
     A fresh environment compiles them in a few seconds (``make install`` calls this once); later processes
     load the machine code from ``handplan/robot/ik/__pycache__``.
     """
-    from handplan.robot.ik._reach_kernel import evaluate_points, kabsch, reach_q
+    from handplan.robot.ik._reach_kernel import evaluate_points, place_palm, reach_q
 
-    eye, z3 = np.eye(3), np.zeros(3)
+    eye, z3, eye4 = np.eye(3), np.zeros(3), np.eye(4)
     tree = (eye[None], z3[None], np.array([-1]), np.array([0]), np.array([[0.0, 0.0, 1.0]]))
     pt = (np.array([0]), np.array([[0.1, 0.0, 0.0]]), np.ones((1, 1), dtype=np.bool_))
     coupling = (np.ones((1, 1)), np.zeros(1))
     evaluate_points(*tree, *pt, *coupling, np.zeros(1), eye, z3, True)
-    kabsch(eye, eye + 0.1)
-    x = np.array(
-        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-    )  # joint, palm, object
-    indices = (
-        np.array([0]),
-        np.array([0]),
-        np.arange(1, 8),
-        np.arange(8, 15),
-    )  # drake_q, free, base_q, object_q
+    x = np.zeros(15)  # one joint, then the palm's and the object's quaternion and position
+    x[[1, 8]] = 1.0
+    drake_q, free, base_q, object_q = np.array([0]), np.array([0]), np.arange(1, 8), np.arange(8, 15)
+    place_palm(x, object_q, base_q, eye4, eye[:2].copy(), eye[1:].copy(), eye4)
+    bounds, targets = (np.array([-1.0]), np.array([1.0])), np.array([[0.0, 0.1, 0.0]])
     reach_q(
         *tree,
         *pt,
         *coupling,
-        np.array([-1.0]),
-        np.array([1.0]),
-        *indices,
+        *bounds,
+        drake_q,
+        free,
+        base_q,
+        object_q,
         x,
-        np.eye(4),
+        eye4,
         True,
         True,
         True,
         eye,
-        np.array([[0.0, 0.1, 0.0]]),
+        targets,
         _PARAMS,
     )

@@ -7,7 +7,8 @@ call in a fresh environment compiles it (a few seconds) into ``__pycache__`` nex
 processes load the machine code. Kept in one file: numba's cache is invalidated per file.
 
 :func:`reach_q` wraps it for a full position vector (the quaternions of the palm and the object in and
-out); :func:`kabsch`, the fit that places a floating palm for a start, is compiled here too.
+out); :func:`place_palm`, which places a floating palm for a start by the Kabsch fit :func:`kabsch`, is
+compiled here too.
 
 The products and the step's linear solve are written out as loops into buffers made once per call: at
 these sizes (a dozen residuals, two dozen variables) a BLAS or LAPACK call and the arrays it allocates cost
@@ -693,3 +694,34 @@ def reach_q(  # noqa: ANN202, PLR0913
         for d in range(3):
             q[object_q[4 + d]] = p_WO[d]
     return converged, q
+
+
+@_jit
+def place_palm(x0, object_q, base_q, X_WO, tB, tips_O, X_WB0):  # noqa: ANN001, ANN202
+    """x0 with the object at X_WO (4, 4) and the palm placed so that its tips tB (n, 3) [m] meet tips_O (n, 3).
+
+    The palm pose is the Kabsch fit of tB (in the palm frame B) to the targets in W, R_WO tips_O + p_WO;
+    one finger keeps the mount's rotation X_WB0 (4, 4) and only translates.
+    """
+    x = x0.copy()
+    _quaternion_into(x, object_q, X_WO)
+    for d in range(3):
+        x[object_q[4 + d]] = X_WO[d, 3]
+    n = tips_O.shape[0]
+    tW = np.empty((n, 3))
+    for i in range(n):
+        for u in range(3):
+            tW[i, u] = (
+                X_WO[u, 0] * tips_O[i, 0] + X_WO[u, 1] * tips_O[i, 1] + X_WO[u, 2] * tips_O[i, 2] + X_WO[u, 3]
+            )
+    if n == 1:
+        R = X_WB0[:3, :3].copy()
+        pos = np.empty(3)
+        for u in range(3):
+            pos[u] = tW[0, u] - (R[u, 0] * tB[0, 0] + R[u, 1] * tB[0, 1] + R[u, 2] * tB[0, 2])
+    else:
+        R, pos = kabsch(tB, tW)
+    _quaternion_into(x, base_q, R)
+    for d in range(3):
+        x[base_q[4 + d]] = pos[d]
+    return x

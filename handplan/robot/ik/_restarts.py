@@ -42,7 +42,7 @@ REACH_RNG_STREAM = 0x4C4D  # the Jacobian stage's restarts draw from default_rng
 # starts: on a grasp the first start is typically 1–4 mm in (its re-solve ~7 ms), random restarts 15–20 mm.
 SHALLOW_DEPTH_M = 0.005
 SAME_CONFIGURATION_TOLERANCE = 1e-3  # restarts that land within this of each other found the same q [rad, m]
-START_TIPS_CACHE_SIZE = 8  # first-attempt starts whose palm-frame tips a model keeps (see _tips_B)
+START_TIPS_CACHE_SIZE = 8  # (start, fingers) pairs whose palm-frame tips a model keeps (_tips_B)
 
 
 def _fit_object_pose(
@@ -63,30 +63,32 @@ def _fit_object_pose(
 
 def _place(model: DrakeHandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
     """Return x0 with the object at X_WO and a floating palm placed so its nominal tips meet the targets."""
+    if model.hand.floating:  # the fit and the quaternions compiled (_reach_kernel.place_palm)
+        from handplan.robot.ik._reach_kernel import place_palm
+
+        return place_palm(
+            np.array(x0, dtype=float),
+            model.object_q,
+            model.base_q,
+            np.array(X_WO, dtype=float),
+            _tips_B(model, x0, task.fingers),
+            np.ascontiguousarray(task.tips),
+            np.array(model.hand.X_WB, dtype=float),
+        )
     x = x0.copy()
     x[model.object_q[:4]] = _wxyz(X_WO[:3, :3])
     x[model.object_q[4:]] = X_WO[:3, 3]
-    if model.hand.floating:
-        tB = _tips_B(model, x0)[[model.hand.fingers.index(f) for f in task.fingers]]  # (n, 3)
-        tW = task.tips @ X_WO[:3, :3].T + X_WO[:3, 3]
-        if len(task.fingers) == 1:
-            X_WB0 = np.asarray(model.hand.X_WB, dtype=float)
-            R, pos = X_WB0[:3, :3], tW[0] - X_WB0[:3, :3] @ tB[0]
-        else:
-            R, pos = _kabsch(tB, tW)
-        x[model.base_q[:4]] = _wxyz(R)
-        x[model.base_q[4:]] = pos
     return x
 
 
-def _tips_B(model: DrakeHandModel, x0: Array) -> Array:
-    """(F, 3) every finger's tip-frame origin in the palm frame B at x0 [m], by Drake FK, in hand order.
+def _tips_B(model: DrakeHandModel, x0: Array, fingers: tuple[str, ...]) -> Array:
+    """(n, 3) the tip-frame origins of ``fingers`` in the palm frame B at x0 [m], by Drake FK.
 
     The first attempt's start (the nominal posture, or a seed a caller passes again) is the same call after
-    call: the last :data:`START_TIPS_CACHE_SIZE` starts' tips are kept on the model (exactly what Drake
-    returned for that x0), a restart's perturbed start is computed.
+    call: the last :data:`START_TIPS_CACHE_SIZE` (start, fingers) pairs' tips are kept on the model (exactly
+    what Drake returned for that x0), a restart's perturbed start is computed.
     """
-    key = x0.tobytes()
+    key = (x0.tobytes(), fingers)
     tB = model._start_tips.get(key)
     if tB is None:
         model.set_q(x0)
@@ -95,7 +97,7 @@ def _tips_B(model: DrakeHandModel, x0: Array) -> Array:
                 model.plant.CalcRelativeTransform(model.plant_context, model.base_frame, model.tip_frames[f])
                 .translation()
                 .copy()
-                for f in model.hand.fingers
+                for f in fingers
             ]
         )
         if len(model._start_tips) >= START_TIPS_CACHE_SIZE:
@@ -365,14 +367,6 @@ def _per_finger_candidates(
         elif k == 0 and task.object_fixed:
             break  # with the object fixed, each finger already had its restarts: one is out of reach
     yield False, x, x0, used
-
-
-def _kabsch(a: Array, b: Array) -> tuple[Array, Array]:
-    """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (compiled: ~4 µs)."""
-    from handplan.robot.ik._reach_kernel import kabsch
-
-    R, p = kabsch(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float))
-    return R, p
 
 
 def _yaw_fit(c_W0: Array, t_W: Array) -> tuple[float, Array]:

@@ -308,7 +308,7 @@ class DrakeHandModel:
         plant.SetPositions(self.plant_context, q0)
         self._programs: dict[tuple[Any, ...], _Program] = {}
         self._reach: Any = None  # the Jacobian stage's Pinocchio model (ik._jacobian), built on first use
-        self._start_tips: dict[bytes, Array] = {}  # start q -> its tips in the palm frame (ik._restarts)
+        self._start_tips: dict[Any, Array] = {}  # (start q, fingers) -> tips in the palm frame (ik._restarts)
         self.solver_name, self._solver, self._options, self._collision_options = _make_solver()
 
     # ---- kinematics ---------------------------------------------------------------------------------
