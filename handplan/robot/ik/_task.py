@@ -136,8 +136,8 @@ def _check(model: DrakeHandModel, q: Array, task: _Task, fingers: tuple[str, ...
             a = X_OT.rotation().matrix() @ model.pad_axes[f]
             pad = max(pad, float(math.acos(np.clip(-a @ task.normals[i], -1.0, 1.0))))
     R_WO = frame_O.CalcPoseInWorld(ctx).rotation().matrix()
-    qh, lo, hi = q[model.hand_q], model.q_lower[model.hand_q], model.q_upper[model.hand_q]
-    viol = float(np.maximum(lo - qh, qh - hi).max(initial=0.0))
+    qh = q[model.hand_q]
+    viol = float(np.maximum(model.hand_lower - qh, qh - model.hand_upper).max(initial=0.0))
     if model.mimic:
         qs = q.tolist()
         for i, m, mult, off in model.mimic:

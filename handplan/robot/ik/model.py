@@ -58,6 +58,7 @@ class DrakeHandModel:
         joint_index: movable hand joint name -> index into the plant's position vector q.
         joint_names: the movable hand joints in plant order.
         finger_q: finger -> indices into q of that finger's joints (from ``hand.finger_joints``).
+        hand_lower, hand_upper: the limits of the movable hand joints, in ``hand_q`` order [rad] or [m].
         base_q: indices of the floating palm's 7 positions (quaternion wxyz, then xyz), or empty.
         object_q: indices of the object's 7 positions (quaternion wxyz, then xyz).
         separable: True when each finger can be solved on its own (fixed base, fingers share no joint).
@@ -197,6 +198,7 @@ class DrakeHandModel:
                 q_lo[idx[:4]], q_hi[idx[:4]] = -1.0, 1.0
                 q_lo[idx[4:]], q_hi[idx[4:]] = -FREE_POSITION_BOUND_M, FREE_POSITION_BOUND_M
         self.q_lower, self.q_upper = q_lo, q_hi
+        self.hand_lower, self.hand_upper = q_lo[self.hand_q], q_hi[self.hand_q]
         for f in hand.fingers:
             for j in hand.finger_joints[f]:
                 if j not in self.joint_index:

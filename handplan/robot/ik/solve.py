@@ -105,7 +105,8 @@ def solve_ik(
             X_WO0 = X_WO0.copy()
             X_WO0[:3, 3] = np.asarray(p_WO, dtype=float).reshape(3)
         lower, upper = model.q_lower.copy(), model.q_upper.copy()
-        depth = object_depth(model, p, g)  # how far the object reaches below its origin at this attitude
+        # how far the object reaches below its origin at this attitude (what a floor needs)
+        depth = object_depth(model, p, g) if hand.floor is not None else 0.0
         if fixed_X_WO is not None:  # its 7 positions (quaternion wxyz, then xyz), as q_full sets them
             lower[model.object_q] = upper[model.object_q] = np.concatenate(
                 (_wxyz(fixed_X_WO[:3, :3]), fixed_X_WO[:3, 3])
@@ -168,12 +169,12 @@ def solve_ik(
         max_tip_error_m=float(check.tip_errors.max()),
         attitude_error_rad=float(check.attitude),
         q=q_named,
-        X_WB=_readonly(X_WB),
-        X_WO=_readonly(X_WO),
+        X_WB=_readonly(X_WB, copy=not hand.floating),  # a floating palm's pose is a fresh array
+        X_WO=_readonly(X_WO, copy=False),
         restarts_used=int(search.used),
         collision_checked=bool(model.object_geometry_ids),
         reason=reason,
-        tip_errors_m=_readonly(check.tip_errors),
+        tip_errors_m=_readonly(check.tip_errors, copy=False),
         fingers=fingers_t,
         pad_angle_error_rad=float(check.pad_angle),
         clearance=clearance,
