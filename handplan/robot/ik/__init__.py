@@ -44,7 +44,8 @@ separates exactly into one small problem per finger, solved one at a time. With 
 joint problem moves the object and converges far more often than fingers solved against a guessed object
 pose, so there the per-finger solve is only the fall-back.
 
-No penetration: each configuration that reaches the contacts is measured (one signed-distance query)
+No penetration: each configuration that reaches the contacts is measured (Drake's signed distances,
+the pairs taken nearest first by box bounds until none left can be nearer: ``_pair_bounds``, ``clearance``)
 against the object's collision geometry and against itself (every pair of hand geometries whose bodies
 are not joined by a joint and do not already overlap in the hand's zero or nominal pose; this filter is
 computed once per model). A configuration with any geometry more than :data:`PENETRATION_TOLERANCE_M`
@@ -68,8 +69,8 @@ geometry converter), :mod:`~handplan.robot.ik.model` (the :class:`DrakeHandModel
 :mod:`~handplan.robot.ik.clearance` (signed distances of a configuration), :mod:`~handplan.robot.ik.solve`
 (:func:`solve_ik`) and :mod:`~handplan.robot.ik.result` (:class:`IKResult`, the tolerances); internals:
 ``_program`` (the reusable programs and the solver), ``_task`` (one solve's data, its FK check),
-``_jacobian`` and ``_reach_kernel`` (the Jacobian stage), ``_restarts`` (the restart strategy) and
-``_resolve`` (the collision re-solve).
+``_jacobian`` and ``_reach_kernel`` (the Jacobian stage), ``_restarts`` (the restart strategy),
+``_resolve`` (the collision re-solve) and ``_pair_bounds`` (the clearance's box bounds).
 """
 
 from __future__ import annotations

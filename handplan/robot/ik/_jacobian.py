@@ -428,7 +428,7 @@ def warm_up() -> None:
     A fresh environment compiles them in a few seconds (``make install`` calls this once); later processes
     load the machine code from ``handplan/robot/ik/__pycache__``.
     """
-    from handplan.robot.ik._reach_kernel import evaluate_points, place_palm, reach_q
+    from handplan.robot.ik._reach_kernel import box_frames, box_gaps, evaluate_points, place_palm, reach_q
 
     eye, z3, eye4 = np.eye(3), np.zeros(3), np.eye(4)
     tree = (eye[None], z3[None], np.array([-1]), np.array([0]), np.array([[0.0, 0.0, 1.0]]))
@@ -458,3 +458,6 @@ def warm_up() -> None:
         targets,
         _PARAMS,
     )
+    one = np.array([0])
+    R_WG, p_WG = box_frames(*tree, drake_q, x, True, base_q, eye4, object_q, one, eye[None], z3[None])
+    box_gaps(R_WG, p_WG, np.ones((1, 3)), one, one, 0.02)

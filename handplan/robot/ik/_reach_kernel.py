@@ -7,8 +7,9 @@ call in a fresh environment compiles it (a few seconds) into ``__pycache__`` nex
 processes load the machine code. Kept in one file: numba's cache is invalidated per file.
 
 :func:`reach_q` wraps it for a full position vector (the quaternions of the palm and the object in and
-out); :func:`place_palm`, which places a floating palm for a start by the Kabsch fit :func:`kabsch`, is
-compiled here too.
+out); :func:`place_palm`, which places a floating palm for a start by the Kabsch fit :func:`kabsch`, and
+the same tree's kinematics of the collision geometries' boxes with their pairs' gaps (:func:`box_frames`,
+:func:`box_gaps`, for :mod:`~handplan.robot.ik._pair_bounds`) are compiled here too.
 
 The products and the step's linear solve are written out as loops into buffers made once per call: at
 these sizes (a dozen residuals, two dozen variables) a BLAS or LAPACK call and the arrays it allocates cost
@@ -56,6 +57,37 @@ def _rotation_into(R, axis, angle):  # noqa: ANN001, ANN202
 
 
 @_jit
+def _joint_frames(pl_R, pl_p, parents, kinds, axes, jv, R_WB, p_WB, oR, op):  # noqa: ANN001, ANN202, PLR0913
+    """Fill oR (nj, 3, 3), op (nj, 3) with the joint frames in W at the joint values jv (nj,) and the palm pose.
+
+    Joint j's frame is its parent's (the palm's for parent −1) times its placement (pl_R[j], pl_p[j]),
+    then its motion: a rotation by jv[j] about axes[j], or a translation jv[j]·axes[j].
+    """
+    nj = parents.shape[0]
+    Rm = np.empty((3, 3))
+    Rq = np.empty((3, 3))
+    for j in range(nj):
+        a = parents[j]
+        Rp = R_WB if a < 0 else oR[a]
+        pp = p_WB if a < 0 else op[a]
+        # oR[j] = Rp pl_R[j] (motion), op[j] = pp + Rp pl_p[j] (+ motion); 3×3 products written out
+        for u in range(3):
+            op[j, u] = pp[u] + Rp[u, 0] * pl_p[j, 0] + Rp[u, 1] * pl_p[j, 1] + Rp[u, 2] * pl_p[j, 2]
+            for v in range(3):
+                Rm[u, v] = Rp[u, 0] * pl_R[j, 0, v] + Rp[u, 1] * pl_R[j, 1, v] + Rp[u, 2] * pl_R[j, 2, v]
+        if kinds[j] == REVOLUTE:
+            _rotation_into(Rq, axes[j], jv[j])
+            for u in range(3):
+                for v in range(3):
+                    oR[j, u, v] = Rm[u, 0] * Rq[0, v] + Rm[u, 1] * Rq[1, v] + Rm[u, 2] * Rq[2, v]
+        else:
+            for u in range(3):
+                op[j, u] += jv[j] * (Rm[u, 0] * axes[j, 0] + Rm[u, 1] * axes[j, 1] + Rm[u, 2] * axes[j, 2])
+                for v in range(3):
+                    oR[j, u, v] = Rm[u, v]
+
+
+@_jit
 def _evaluate(  # noqa: ANN202, PLR0913
     pl_R,
     pl_p,
@@ -87,9 +119,8 @@ def _evaluate(  # noqa: ANN202, PLR0913
 ):
     """Fill r (3m,) and J (3m, n_vars) at the state; oR (nj, 3, 3), op (nj, 3): joint frames in W.
 
-    Joint j's frame is its parent's (the palm's for parent −1) times its placement (pl_R[j], pl_p[j]),
-    then its motion: a rotation by jv[j] about axes[j], or a translation jv[j]·axes[j]. ``jcol`` (nj,):
-    the one column of C's row j that is not zero (−1: none), from :func:`_coupling_columns`.
+    The joint frames as :func:`_joint_frames` makes them. ``jcol`` (nj,): the one column of C's row j that
+    is not zero (−1: none), from :func:`_coupling_columns`.
     """
     nj = parents.shape[0]
     k = z.shape[0]
@@ -97,27 +128,7 @@ def _evaluate(  # noqa: ANN202, PLR0913
     for j in range(nj):
         c = jcol[j]
         jv[j] = (C[j, c] * z[c] if c >= 0 else 0.0) + c0[j]
-    Rm = np.empty((3, 3))
-    Rq = np.empty((3, 3))
-    for j in range(nj):
-        a = parents[j]
-        Rp = R_WB if a < 0 else oR[a]
-        pp = p_WB if a < 0 else op[a]
-        # oR[j] = Rp pl_R[j] (motion), op[j] = pp + Rp pl_p[j] (+ motion); 3×3 products written out
-        for u in range(3):
-            op[j, u] = pp[u] + Rp[u, 0] * pl_p[j, 0] + Rp[u, 1] * pl_p[j, 1] + Rp[u, 2] * pl_p[j, 2]
-            for v in range(3):
-                Rm[u, v] = Rp[u, 0] * pl_R[j, 0, v] + Rp[u, 1] * pl_R[j, 1, v] + Rp[u, 2] * pl_R[j, 2, v]
-        if kinds[j] == REVOLUTE:
-            _rotation_into(Rq, axes[j], jv[j])
-            for u in range(3):
-                for v in range(3):
-                    oR[j, u, v] = Rm[u, 0] * Rq[0, v] + Rm[u, 1] * Rq[1, v] + Rm[u, 2] * Rq[2, v]
-        else:
-            for u in range(3):
-                op[j, u] += jv[j] * (Rm[u, 0] * axes[j, 0] + Rm[u, 1] * axes[j, 1] + Rm[u, 2] * axes[j, 2])
-                for v in range(3):
-                    oR[j, u, v] = Rm[u, v]
+    _joint_frames(pl_R, pl_p, parents, kinds, axes, jv, R_WB, p_WB, oR, op)
     if yaw_free:
         c, s = math.cos(psi), math.sin(psi)
         R_WO = np.empty((3, 3))
@@ -725,3 +736,134 @@ def place_palm(x0, object_q, base_q, X_WO, tB, tips_O, X_WB0):  # noqa: ANN001, 
     for d in range(3):
         x[base_q[4 + d]] = pos[d]
     return x
+
+
+WORLD, PALM, OBJECT = -2, -1, -3  # what a box is fixed to when not a joint (box_frames' ``attached``)
+
+
+@_jit
+def box_frames(  # noqa: ANN202, PLR0913
+    pl_R,
+    pl_p,
+    parents,
+    kinds,
+    axes,
+    drake_q,
+    q,
+    floating,
+    base_q,
+    X_WB,
+    object_q,
+    attached,
+    R_AG,
+    p_AG,
+):
+    """The oriented boxes in W at the full position vector q: (ng, 3, 3) their axes, (ng, 3) their centres.
+
+    Box g is fixed in the frame ``attached[g]`` (a joint of the tree, :data:`PALM`, :data:`WORLD` or
+    :data:`OBJECT`) with axes R_AG[g] and centre p_AG[g] there. Every joint value is read from q
+    (x[drake_q[j]]), the palm from q[base_q] (else the mount X_WB), the object from q[object_q].
+    """
+    nj = parents.shape[0]
+    jv = np.empty(nj)
+    for j in range(nj):
+        jv[j] = q[drake_q[j]]
+    if floating:
+        R_WB = _rotation_of_quaternion(q, base_q)
+        p_WB = np.empty(3)
+        for d in range(3):
+            p_WB[d] = q[base_q[4 + d]]
+    else:
+        R_WB = X_WB[:3, :3].copy()
+        p_WB = X_WB[:3, 3].copy()
+    oR, op = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    _joint_frames(pl_R, pl_p, parents, kinds, axes, jv, R_WB, p_WB, oR, op)
+    R_WO = _rotation_of_quaternion(q, object_q)
+    p_WO = np.empty(3)
+    for d in range(3):
+        p_WO[d] = q[object_q[4 + d]]
+    eye, zero = np.eye(3), np.zeros(3)
+    ng = attached.shape[0]
+    R_WG, p_WG = np.empty((ng, 3, 3)), np.empty((ng, 3))
+    for g in range(ng):
+        a = attached[g]
+        if a >= 0:
+            R_WA, p_WA = oR[a], op[a]
+        elif a == PALM:
+            R_WA, p_WA = R_WB, p_WB
+        elif a == OBJECT:
+            R_WA, p_WA = R_WO, p_WO
+        else:
+            R_WA, p_WA = eye, zero
+        for u in range(3):
+            p_WG[g, u] = p_WA[u] + R_WA[u, 0] * p_AG[g, 0] + R_WA[u, 1] * p_AG[g, 1] + R_WA[u, 2] * p_AG[g, 2]
+            for v in range(3):
+                R_WG[g, u, v] = (
+                    R_WA[u, 0] * R_AG[g, 0, v] + R_WA[u, 1] * R_AG[g, 1, v] + R_WA[u, 2] * R_AG[g, 2, v]
+                )
+    return R_WG, p_WG
+
+
+@_jit
+def box_gaps(R_WG, p_WG, half, ia, ib, cutoff):  # noqa: ANN001, ANN202, PLR0915
+    """(npairs,) lower bounds [m] on the signed distances of the pairs of boxes ia[k], ib[k].
+
+    The largest gap between the boxes' projections on the 15 separating axes (the faces' normals and
+    their cross products; the projection of a box on a unit axis is its centre's ± Σ half_d |axis · box
+    axis_d|): nothing inside the one box is nearer the other than a gap, and when negative no
+    penetration is deeper, so each bounds Drake's signed distance of the shapes inside from below. A
+    pair whose enclosing spheres are already farther apart than ``cutoff`` [m] gets that looser bound
+    (it is beyond any distance asked for).
+    """
+    n = ia.shape[0]
+    gaps = np.empty(n)
+    C = np.empty((3, 3))  # box b's axes in box a's frame
+    A = np.empty((3, 3))  # |C|
+    t = np.empty(3)  # b's centre in a's frame
+    for k in range(n):
+        a, b = ia[k], ib[k]
+        d0, d1, d2 = p_WG[b, 0] - p_WG[a, 0], p_WG[b, 1] - p_WG[a, 1], p_WG[b, 2] - p_WG[a, 2]
+        ha0, ha1, ha2 = half[a, 0], half[a, 1], half[a, 2]
+        hb0, hb1, hb2 = half[b, 0], half[b, 1], half[b, 2]
+        sphere = (
+            math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            - math.sqrt(ha0 * ha0 + ha1 * ha1 + ha2 * ha2)
+            - math.sqrt(hb0 * hb0 + hb1 * hb1 + hb2 * hb2)
+        )
+        if sphere > cutoff:
+            gaps[k] = sphere
+            continue
+        for i in range(3):
+            t[i] = R_WG[a, 0, i] * d0 + R_WG[a, 1, i] * d1 + R_WG[a, 2, i] * d2
+            for j in range(3):
+                C[i, j] = (
+                    R_WG[a, 0, i] * R_WG[b, 0, j]
+                    + R_WG[a, 1, i] * R_WG[b, 1, j]
+                    + R_WG[a, 2, i] * R_WG[b, 2, j]
+                )
+                A[i, j] = abs(C[i, j])
+        best = sphere
+        for i in range(3):  # a's faces
+            gap = abs(t[i]) - half[a, i] - (hb0 * A[i, 0] + hb1 * A[i, 1] + hb2 * A[i, 2])
+            if gap > best:
+                best = gap
+        for j in range(3):  # b's faces
+            gap = abs(t[0] * C[0, j] + t[1] * C[1, j] + t[2] * C[2, j]) - half[b, j]
+            gap -= ha0 * A[0, j] + ha1 * A[1, j] + ha2 * A[2, j]
+            if gap > best:
+                best = gap
+        for i in range(3):  # the edges' cross products a_i × b_j, of length √(1 − C_ij²)
+            i1, i2 = (i + 1) % 3, (i + 2) % 3
+            for j in range(3):
+                s2 = 1.0 - C[i, j] * C[i, j]
+                if s2 < 1e-12:  # parallel edges: the faces' axes cover them
+                    continue
+                j1, j2 = (j + 1) % 3, (j + 2) % 3
+                proj = abs(t[i2] * C[i1, j] - t[i1] * C[i2, j])
+                ra = half[a, i1] * A[i2, j] + half[a, i2] * A[i1, j]
+                rb = half[b, j1] * A[i, j2] + half[b, j2] * A[i, j1]
+                gap = (proj - ra - rb) / math.sqrt(s2)
+                if gap > best:
+                    best = gap
+        gaps[k] = best
+    return gaps

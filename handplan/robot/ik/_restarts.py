@@ -150,7 +150,7 @@ class _Candidate:
 def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool) -> _Search:
     """Restart until a configuration reaches the contacts without penetration, within the restart budget.
 
-    Each configuration the kinematic search verifies is measured (one signed-distance query). The
+    Each configuration the kinematic search verifies is measured (:meth:`~DrakeHandModel.clearance`). The
     Jacobian stage's come first; a clean one is the answer. With the object's pose fixed (a floating
     hand, or ``X_WO_fixed``) and a hand that is not solved finger by finger, one of them that penetrates
     by at most :data:`SHALLOW_DEPTH_M` is re-solved at once with the pairs bounded (``collision``; its

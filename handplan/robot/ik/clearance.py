@@ -1,7 +1,9 @@
 """Clearance: the signed distances of a configuration, hand against object and hand against itself.
 
-One signed-distance query of the model's SceneGraph (:func:`pair_distances`) per configuration; a
-:class:`Clearance` keeps the smallest distance of each kind of pair and the pair that attains it.
+Drake's signed distances of the model's SceneGraph, per configuration; a :class:`Clearance` keeps the
+smallest distance of each kind of pair and the pair that attains it. The pairs are measured nearest first
+by conservative box bounds (:mod:`~handplan.robot.ik._pair_bounds`) until no pair left can be nearer:
+the same minima as one query of every pair (:func:`pair_distances`), which a model without bounds uses.
 """
 
 from __future__ import annotations
@@ -139,9 +141,10 @@ def measure_clearance(
     """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs), floor.
 
     ``fingers`` are the contacting fingers, whose :attr:`~DrakeHandModel.tip_geometry` counts as the tips'.
-    Pairs farther apart than ``max_distance`` [m] are not computed (a minimum over none is NaN): a check
+    Pairs farther apart than ``max_distance`` [m] are not counted (a minimum over none is NaN): a check
     for penetration needs only ``max_distance = 0``. With the default (all pairs) the near pairs are
-    computed first and the far ones only when a kind of pair has none near.
+    searched first and the far ones only when a kind of pair has none near. Each minimum is Drake's signed
+    distance of its pair; the pairs that cannot attain one are left unmeasured (:func:`_closest_pairs`).
     """
     tips = {g for f in fingers for g in model.tip_geometry[f]}
     # the kinds of pair the model has ("self" when hand pairs are checked; "tip" and "hand" with an object,
@@ -169,28 +172,68 @@ def _closest_pairs(
 ) -> dict[str, tuple[float, tuple[str, ...]]]:
     """Kind ("hand", "tip", "self" or "floor") -> (smallest signed distance [m], its pair) over the near pairs.
 
-    The pairs are read nearest first (a stable sort, so of equally near pairs the first Drake lists wins,
-    as in a scan in its order) until ``n_kinds`` kinds (all the model has) have their nearest: a pair's
-    geometry ids cost several times its distance to read from Drake, and most pairs are no kind's nearest.
+    Drake measures the pairs nearest first by their box bounds (:mod:`~handplan.robot.ik._pair_bounds`): a
+    pair whose bound exceeds its kind's nearest distance found (by :data:`BOUND_MARGIN_M`) is not measured,
+    and the search ends when no bound left can beat any kind's nearest, or exceeds ``max_distance``; of
+    equally near pairs the one Drake's query of every pair lists first wins. ``n_kinds``: the kinds the
+    model can have. A model without bounds has every pair measured by that query (:func:`_all_pairs`).
     """
-    obj = model.object_geometry_ids
-    floor = model.floor_geometry_ids
+    from handplan.robot.ik._pair_bounds import BOUND_MARGIN_M, pair_bounds
+
+    pb = pair_bounds(model)
+    if pb is None:
+        return _all_pairs(model, q, tips, max_distance, n_kinds)
+    limit = max_distance + BOUND_MARGIN_M  # no pair bounded above this is near enough, or can beat a kind
+    lb = pb.lower_bounds(model, q, limit)
+    bounds, order = lb.tolist(), np.argsort(lb, kind="stable").tolist()
+    model.set_q(q)
+    query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
+    best: dict[str, tuple[float, int, tuple[str, ...]]] = {}  # kind -> (distance, Drake's rank, pair)
+    for k in order:
+        if bounds[k] > limit:
+            break
+        a, b = pb.pairs[k]
+        kind, pair = _kind(model, a, b, tips)
+        found = best.get(kind)
+        if found is not None and bounds[k] > found[0] + BOUND_MARGIN_M:
+            continue
+        d = float(query.ComputeSignedDistancePairClosestPoints(a, b).distance)
+        if d <= max_distance and (found is None or (d, k) < found[:2]):
+            best[kind] = (d, k, pair)
+            if len(best) == n_kinds:
+                limit = min(max_distance, max(v[0] for v in best.values())) + BOUND_MARGIN_M
+    return {kind: (d, pair) for kind, (d, _, pair) in best.items()}
+
+
+def _all_pairs(
+    model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float, n_kinds: int
+) -> dict[str, tuple[float, tuple[str, ...]]]:
+    """:func:`_closest_pairs` from Drake's query of every pair nearer than ``max_distance``.
+
+    The pairs are read nearest first (a stable sort, so of equally near pairs the first Drake lists wins)
+    until ``n_kinds`` kinds have their nearest: a pair's geometry ids cost several times its distance to
+    read from Drake, and most pairs are no kind's nearest.
+    """
     model.set_q(q)
     query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
     pairs = query.ComputeSignedDistancePairwiseClosestPoints(max_distance)
     d = [p.distance for p in pairs]
     best: dict[str, tuple[float, tuple[str, ...]]] = {}
     for i in sorted(range(len(d)), key=d.__getitem__):
-        a, b = pairs[i].id_A, pairs[i].id_B
-        if a in floor or b in floor:
-            kind, pair = "floor", (model.geometry_link[b if a in floor else a], FLOOR_NAME)
-        elif a in obj or b in obj:
-            h = b if a in obj else a
-            kind, pair = ("tip" if h in tips else "hand"), (model.geometry_link[h], OBJECT_NAME)
-        else:
-            kind, pair = "self", (model.geometry_link[a], model.geometry_link[b])
+        kind, pair = _kind(model, pairs[i].id_A, pairs[i].id_B, tips)
         if kind not in best:
             best[kind] = (float(d[i]), pair)
             if len(best) == n_kinds:
                 break
     return best
+
+
+def _kind(model: DrakeHandModel, a: Any, b: Any, tips: set[Any]) -> tuple[str, tuple[str, ...]]:
+    """The kind of the pair of geometries a, b ("floor", "tip", "hand" or "self") and its names."""
+    obj, floor = model.object_geometry_ids, model.floor_geometry_ids
+    if a in floor or b in floor:
+        return "floor", (model.geometry_link[b if a in floor else a], FLOOR_NAME)
+    if a in obj or b in obj:
+        h = b if a in obj else a
+        return ("tip" if h in tips else "hand"), (model.geometry_link[h], OBJECT_NAME)
+    return "self", (model.geometry_link[a], model.geometry_link[b])

@@ -311,6 +311,7 @@ class DrakeHandModel:
         self._programs: dict[tuple[Any, ...], _Program] = {}
         self._reach: Any = None  # the Jacobian stage's Pinocchio model (ik._jacobian), built on first use
         self._start_tips: dict[Any, Array] = {}  # (start q, fingers) -> tips in the palm frame (ik._restarts)
+        self._pair_bounds: Any = None  # the clearance's box bounds (ik._pair_bounds; False: none)
         self.solver_name, self._solver, self._options, self._collision_options = _make_solver()
 
     # ---- kinematics ---------------------------------------------------------------------------------
