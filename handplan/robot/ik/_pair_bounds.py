@@ -10,8 +10,9 @@ box_gaps`; the enclosing spheres' for pairs beyond any distance asked for): noth
 nearer the other than that, and when negative no penetration is deeper, so Drake's signed distance of the
 pair is at least the bound. The clearance asks Drake for the
 exact distance of the pairs in the order of their bounds and stops when no bound left can beat what it
-found (:func:`~handplan.robot.ik.clearance.measure_clearance`): the same minima as Drake's query of every
-pair, from two or three pairs' distances instead of all (~20–200).
+found (:func:`~handplan.robot.ik.clearance.measure_clearance`, which :meth:`DrakeHandModel.clearance
+<handplan.robot.ik.model.DrakeHandModel.clearance>` hands the model's bounds): the same minima as
+Drake's query of every pair, from two or three pairs' distances instead of all (~20–200).
 
 Made once per model and checked against Drake's own geometry poses at the nominal posture, the zero
 posture and a few random ones (palm and object moved too). A model the stage cannot represent, a shape
@@ -34,13 +35,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from handplan.robot.ik._jacobian import ReachModel
     from handplan.robot.ik.model import DrakeHandModel
 
-__all__ = ["BOUND_MARGIN_M", "PairBounds", "pair_bounds"]
+__all__ = ["PairBounds", "pair_bounds"]
 
 Array = NDArray[np.float64]
 
-# A pair whose bound is within this of the nearest distance found is still measured: covers the rounding
-# of the boxes' kinematics and of Drake's distance (its convex-mesh distances are iterative) [m].
-BOUND_MARGIN_M = 1e-5
 POSE_TOLERANCE_M = 1e-9  # the boxes' kinematics must agree with Drake's geometry poses to this [m], [-]
 CHECK_POSES = 4  # random configurations the kinematics is checked at, besides the nominal and zero postures
 CHECK_SEED = 0  # their generator's seed [-]

@@ -17,9 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
+    from handplan.robot.ik._pair_bounds import PairBounds
     from handplan.robot.ik.model import DrakeHandModel
 
 __all__ = [
+    "BOUND_MARGIN_M",
     "FLOOR_NAME",
     "OBJECT_NAME",
     "PENETRATION_TOLERANCE_M",
@@ -37,6 +39,9 @@ PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deepe
 # contact (the tip sphere, or a pad) must be where the finger's real geometry touches [m]
 TIP_GAP_TOLERANCE_M = 1e-3
 REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
+# A pair whose box bound is within this of the nearest distance found is still measured: covers the
+# rounding of the boxes' kinematics and of Drake's distance (its convex-mesh distances are iterative) [m].
+BOUND_MARGIN_M = 1e-5
 OBJECT_NAME = "object"  # how a reason or a report names the object in a pair
 FLOOR_NAME = "floor"  # ... and the floor a fixed base stands on (hand.floor)
 
@@ -136,7 +141,11 @@ def tip_gaps(
 
 
 def measure_clearance(
-    model: DrakeHandModel, q: Array, fingers: Sequence[str], max_distance: float = math.inf
+    model: DrakeHandModel,
+    q: Array,
+    fingers: Sequence[str],
+    max_distance: float = math.inf,
+    bounds: PairBounds | None = None,
 ) -> Clearance:
     """Smallest signed distances at q [m]: hand–object, contact tips–object, hand–hand (checked pairs), floor.
 
@@ -144,7 +153,8 @@ def measure_clearance(
     Pairs farther apart than ``max_distance`` [m] are not counted (a minimum over none is NaN): a check
     for penetration needs only ``max_distance = 0``. With the default (all pairs) the near pairs are
     searched first and the far ones only when a kind of pair has none near. Each minimum is Drake's signed
-    distance of its pair; the pairs that cannot attain one are left unmeasured (:func:`_closest_pairs`).
+    distance of its pair; with the model's ``bounds`` the pairs that cannot attain one are left unmeasured
+    (:func:`_closest_pairs`), without them every pair is read from one query.
     """
     tips = {g for f in fingers for g in model.tip_geometry[f]}
     # the kinds of pair the model has ("self" when hand pairs are checked; "tip" and "hand" with an object,
@@ -157,9 +167,9 @@ def measure_clearance(
     expected = set(kinds)
     if model.floor_geometry_ids:
         kinds.add("floor")
-    best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M), len(kinds))
+    best = _closest_pairs(model, q, tips, min(max_distance, REPORT_NEAR_DISTANCE_M), len(kinds), bounds)
     if max_distance > REPORT_NEAR_DISTANCE_M and not expected <= best.keys():
-        best = _closest_pairs(model, q, tips, max_distance, len(kinds))
+        best = _closest_pairs(model, q, tips, max_distance, len(kinds), bounds)
     nothing = (math.nan, ())
     (ho, hop), (to, top), (hh, hhp), (fl, flp) = (
         best.get(k, nothing) for k in ("hand", "tip", "self", "floor")
@@ -168,34 +178,37 @@ def measure_clearance(
 
 
 def _closest_pairs(
-    model: DrakeHandModel, q: Array, tips: set[Any], max_distance: float, n_kinds: int
+    model: DrakeHandModel,
+    q: Array,
+    tips: set[Any],
+    max_distance: float,
+    n_kinds: int,
+    bounds: PairBounds | None,
 ) -> dict[str, tuple[float, tuple[str, ...]]]:
     """Kind ("hand", "tip", "self" or "floor") -> (smallest signed distance [m], its pair) over the near pairs.
 
-    Drake measures the pairs nearest first by their box bounds (:mod:`~handplan.robot.ik._pair_bounds`): a
-    pair whose bound exceeds its kind's nearest distance found (by :data:`BOUND_MARGIN_M`) is not measured,
-    and the search ends when no bound left can beat any kind's nearest, or exceeds ``max_distance``; of
-    equally near pairs the one Drake's query of every pair lists first wins. ``n_kinds``: the kinds the
-    model can have. A model without bounds has every pair measured by that query (:func:`_all_pairs`).
+    Drake measures the pairs nearest first by their box ``bounds`` (:mod:`~handplan.robot.ik._pair_bounds`):
+    a pair whose bound exceeds its kind's nearest distance found (by :data:`BOUND_MARGIN_M`) is not
+    measured, and the search ends when no bound left can beat any kind's nearest, or exceeds
+    ``max_distance``; of equally near pairs the one Drake's query of every pair lists first wins.
+    ``n_kinds``: the kinds the model can have. Without bounds every pair is measured by that query
+    (:func:`_all_pairs`).
     """
-    from handplan.robot.ik._pair_bounds import BOUND_MARGIN_M, pair_bounds
-
-    pb = pair_bounds(model)
-    if pb is None:
+    if bounds is None:
         return _all_pairs(model, q, tips, max_distance, n_kinds)
     limit = max_distance + BOUND_MARGIN_M  # no pair bounded above this is near enough, or can beat a kind
-    lb = pb.lower_bounds(model, q, limit)
-    bounds, order = lb.tolist(), np.argsort(lb, kind="stable").tolist()
+    lb = bounds.lower_bounds(model, q, limit)
+    lower, order = lb.tolist(), np.argsort(lb, kind="stable").tolist()
     model.set_q(q)
     query = model.scene_graph.get_query_output_port().Eval(model.sg_context)
     best: dict[str, tuple[float, int, tuple[str, ...]]] = {}  # kind -> (distance, Drake's rank, pair)
     for k in order:
-        if bounds[k] > limit:
+        if lower[k] > limit:
             break
-        a, b = pb.pairs[k]
+        a, b = bounds.pairs[k]
         kind, pair = _kind(model, a, b, tips)
         found = best.get(kind)
-        if found is not None and bounds[k] > found[0] + BOUND_MARGIN_M:
+        if found is not None and lower[k] > found[0] + BOUND_MARGIN_M:
             continue
         d = float(query.ComputeSignedDistancePairClosestPoints(a, b).distance)
         if d <= max_distance and (found is None or (d, k) < found[:2]):

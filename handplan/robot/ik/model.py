@@ -21,6 +21,7 @@ from handplan._pydrake import pydrake as _drake
 from handplan.core.rotations import quaternion_wxyz
 from handplan.errors import HandError
 from handplan.robot._mesh_copies import converted_copy
+from handplan.robot.ik import _pair_bounds
 from handplan.robot.ik._jacobian import _wxyz
 from handplan.robot.ik._program import _make_solver, _Program, build_program
 from handplan.robot.ik.clearance import (
@@ -361,8 +362,12 @@ class DrakeHandModel:
         return pair_distances(self, q, max_distance)
 
     def clearance(self, q: Array, fingers: Sequence[str], max_distance: float = math.inf) -> Clearance:
-        """Smallest signed distances at q [m]; see :func:`~handplan.robot.ik.clearance.measure_clearance`."""
-        return measure_clearance(self, q, fingers, max_distance)
+        """Smallest signed distances at q [m]; see :func:`~handplan.robot.ik.clearance.measure_clearance`.
+
+        Measured with the model's box bounds (:func:`~handplan.robot.ik._pair_bounds.pair_bounds`, made on
+        first use) when it has them.
+        """
+        return measure_clearance(self, q, fingers, max_distance, _pair_bounds.pair_bounds(self))
 
     def q_dict(self, q: Array) -> dict[str, float]:
         """Joint name -> position of the hand's movable joints."""
