@@ -27,7 +27,7 @@ The Jacobian stage (``_jacobian``, compiled in ``_reach_kernel``) comes first: a
 solve of the same tips and pads by the hand's joint tree (Pinocchio's placements and axes), the
 attitude exact by construction (R_WO = R_z(ψ) R0), joint limits kept by projection and mimic joints
 following their parents, from the first attempt's start and up to three restarts (its own random
-stream); ~0.1 ms a start. What it reaches is verified and measured exactly as below; a clean one is the
+stream); ~0.02–0.04 ms a start. What it reaches is verified and measured exactly as below; a clean one is the
 answer (``solver`` "LM"). With the object's pose fixed (and a hand not solved finger by finger), one that
 penetrates is handed to the collision re-solve (SNOPT) once: at once when it is at most 5 mm inside,
 else the least deep after the stage's other starts. Then, or when it reaches nothing, the program's
@@ -44,7 +44,8 @@ separates exactly into one small problem per finger, solved one at a time. With 
 joint problem moves the object and converges far more often than fingers solved against a guessed object
 pose, so there the per-finger solve is only the fall-back.
 
-No penetration: each configuration that reaches the contacts is measured (one signed-distance query)
+No penetration: each configuration that reaches the contacts is measured (Drake's signed distances,
+the pairs taken nearest first by box bounds until none left can be nearer: ``_pair_bounds``, ``clearance``)
 against the object's collision geometry and against itself (every pair of hand geometries whose bodies
 are not joined by a joint and do not already overlap in the hand's zero or nominal pose; this filter is
 computed once per model). A configuration with any geometry more than :data:`PENETRATION_TOLERANCE_M`
@@ -68,8 +69,8 @@ geometry converter), :mod:`~handplan.robot.ik.model` (the :class:`DrakeHandModel
 :mod:`~handplan.robot.ik.clearance` (signed distances of a configuration), :mod:`~handplan.robot.ik.solve`
 (:func:`solve_ik`) and :mod:`~handplan.robot.ik.result` (:class:`IKResult`, the tolerances); internals:
 ``_program`` (the reusable programs and the solver), ``_task`` (one solve's data, its FK check),
-``_jacobian`` and ``_reach_kernel`` (the Jacobian stage), ``_restarts`` (the restart strategy) and
-``_resolve`` (the collision re-solve).
+``_jacobian`` and ``_reach_kernel`` (the Jacobian stage), ``_restarts`` (the restart strategy),
+``_resolve`` (the collision re-solve) and ``_pair_bounds`` (the clearance's box bounds).
 """
 
 from __future__ import annotations

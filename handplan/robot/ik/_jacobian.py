@@ -8,7 +8,7 @@ inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO 2011; ν shri
 E and grows after one that does not, which is then not taken). Forward kinematics and the point Jacobians
 come from the hand's joint tree as Pinocchio parses the URDF (joint placements, axes, parents, the tip
 frames' placements; :class:`ReachModel`), evaluated by one compiled kernel
-(:mod:`~handplan.robot.ik._reach_kernel`): a start costs ~0.1 ms.
+(:mod:`~handplan.robot.ik._reach_kernel`): a start costs ~0.02–0.04 ms.
 
 The attitude holds by construction: the object's rotation is R_WO = R_z(ψ) R0 with R0 g_O = −ẑ_W, so
 R_WO g_O = −ẑ_W whatever ψ. The variables are the independent hand joints, a floating palm's pose (a
@@ -26,13 +26,13 @@ a start it cannot bring to the targets goes on to SNOPT. A hand it cannot repres
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from handplan.core.rotations import rotation_z
 from handplan.errors import HandError
 from handplan.robot.ik._program import PAD_AXIS_LENGTH_M
 from handplan.robot.ik.result import TIP_TOLERANCE_M
@@ -72,10 +72,13 @@ class ReachModel:
         drake_q: (nj,) the Drake q index of each joint.
         free: (k,) Drake indices of the variable joints (the hand's movable joints but mimic children).
         lower, upper: (k,) their bounds, narrowed so that each mimic child stays within its own.
-        C, c0: (nj, k), (nj,) joint values jv = C z + c0 of the variables z.
+        C, c0: (nj, k), (nj,) joint values jv = C z + c0 of the variables z (a row of C has at most one
+            nonzero: a joint is a variable, a mimic of one, or fixed at its offset).
         frames: finger -> (parent joint index, (3, 3) rotation, (3,) translation) of its tip frame.
         links: link name -> (joint index, (3, 3) rotation, (3,) translation) of the link's frame in the
             frame of the joint that moves it (−1: the palm), for points on any link (the collision push).
+        X_WB: (4, 4) the hand's mount (a floating palm's pose is in q instead).
+        points: fingers -> the Jacobian stage's points for them (:func:`_points`), made on first use.
     """
 
     supported: bool
@@ -92,6 +95,10 @@ class ReachModel:
     c0: Array = field(default_factory=lambda: np.zeros(0))
     frames: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
     links: dict[str, tuple[int, Array, Array]] = field(default_factory=dict)
+    X_WB: Array = field(default_factory=lambda: np.eye(4))
+    points: dict[tuple[str, ...], tuple[NDArray[np.int64], Array, NDArray[np.bool_], tuple[Any, ...]]] = (
+        field(default_factory=dict)
+    )
 
 
 def reach_model(model: DrakeHandModel) -> ReachModel:
@@ -192,6 +199,7 @@ def _build(model: DrakeHandModel) -> ReachModel:
         c0,
         frames,
         links,
+        np.array(hand.X_WB, dtype=float),
     )
 
 
@@ -201,7 +209,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     ``q`` is x with the hand joints, a floating palm and a free object moved; the object keeps R_WO =
     R_z(ψ) R0. The caller verifies it with Drake (the stage's own convergence is not the promise).
     """
-    from handplan.robot.ik._reach_kernel import reach_kernel
+    from handplan.robot.ik._reach_kernel import reach_q
 
     rm = reach_model(model)
     if not rm.supported:
@@ -209,58 +217,68 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     floating = bool(model.hand.floating)
     yaw_free = not task.object_fixed
     pos_free = yaw_free and bool(np.any(task.lower[model.object_q[4:]] < task.upper[model.object_q[4:]]))
-    parent, local, targets = [], [], []
-    for i, f in enumerate(task.fingers):
-        a, R_JT, p_JT = rm.frames[f]
-        parent.append(a)
-        local.append(p_JT)  # the tip frame's origin in its joint's frame
-        targets.append(task.tips[i])
-        if f in model.pad_axes:
-            parent.append(a)
-            local.append(p_JT + R_JT @ (PAD_AXIS_LENGTH_M * model.pad_axes[f]))
-            targets.append(task.pad(f))
-    pt_parent = np.array(parent, dtype=np.int64)
-    support = _support(rm, pt_parent)
-    R_WO_x = _rotation_wxyz(x[model.object_q[:4]])
-    M = R_WO_x @ task.R0.T  # R_z(ψ) for an object at the gravity attitude
-    X_WB = _pose(x[model.base_q]) if floating else np.asarray(model.hand.X_WB, dtype=float)
-    converged, z, R_WB, p_WB, psi, p_WO, _ = reach_kernel(
+    pt_parent, local, support, pads = _points(model, rm, task.fingers)
+    if pads:  # (m, 3) the points' targets in O: each tip centre, then its flat pad's lever point
+        targets = np.array([task.tips[i] if f is None else task.pad(f) for i, f in pads])
+    else:
+        targets = np.ascontiguousarray(task.tips)
+    converged, q = reach_q(
         rm.pl_R,
         rm.pl_p,
         rm.parents,
         rm.kinds,
         rm.axes,
         pt_parent,
-        np.array(local),
+        local,
         support,
         rm.C,
         rm.c0,
         rm.lower,
         rm.upper,
-        np.ascontiguousarray(x[rm.free]),
-        np.ascontiguousarray(X_WB[:3, :3]),
-        np.ascontiguousarray(X_WB[:3, 3]),
+        rm.drake_q,
+        rm.free,
+        model.base_q,
+        model.object_q,
+        np.ascontiguousarray(x, dtype=float),
+        rm.X_WB,
         floating,
         yaw_free,
         pos_free,
         np.ascontiguousarray(task.R0),
-        float(np.arctan2(M[1, 0], M[0, 0])),
-        np.ascontiguousarray(x[model.object_q[4:]]),
-        np.array(targets),
-        R_WO_x,
+        targets,
         _PARAMS,
     )
-    q = x.copy()
-    q[rm.free] = z
-    for i, m, mult, off in model.mimic:
-        q[i] = mult * q[m] + off
-    if floating:
-        q[model.base_q[:4]] = _wxyz(R_WB)
-        q[model.base_q[4:]] = p_WB
-    if yaw_free:
-        q[model.object_q[:4]] = _wxyz(rotation_z(float(psi)) @ task.R0)
-        q[model.object_q[4:]] = p_WO
     return bool(converged), q
+
+
+def _points(
+    model: DrakeHandModel, rm: ReachModel, fingers: tuple[str, ...]
+) -> tuple[NDArray[np.int64], Array, NDArray[np.bool_], tuple[tuple[int, str | None], ...]]:
+    """The stage's points for ``fingers``, made once per finger tuple (cached on ``rm``).
+
+    Returns each point's joint (m,), its position (m, 3) in that joint's frame [m], the joints that move it
+    (m, nj), and, when a finger has a flat pad, each point's (contact index, None for the tip centre or the
+    finger for its pad's lever point); () without pads, the targets then being the tip centres.
+    """
+    cached = rm.points.get(fingers)
+    if cached is not None:
+        return cached
+    parent, local = [], []
+    rows: list[tuple[int, str | None]] = []
+    for i, f in enumerate(fingers):
+        a, R_JT, p_JT = rm.frames[f]
+        parent.append(a)
+        local.append(p_JT)  # the tip frame's origin in its joint's frame
+        rows.append((i, None))
+        if f in model.pad_axes:
+            parent.append(a)
+            local.append(p_JT + R_JT @ (PAD_AXIS_LENGTH_M * model.pad_axes[f]))
+            rows.append((i, f))
+    pt_parent = np.array(parent, dtype=np.int64)
+    pads = tuple(rows) if any(f is not None for _, f in rows) else ()
+    out = (pt_parent, np.array(local), _support(rm, pt_parent), pads)
+    rm.points[fingers] = out
+    return out
 
 
 _PARAMS = np.array(  # the kernel's prm, in its P_* order
@@ -282,8 +300,9 @@ _PARAMS = np.array(  # the kernel's prm, in its P_* order
 
 
 def _rotation_wxyz(wxyz: Array) -> Array:
-    """(3, 3) rotation of a unit quaternion (w, x, y, z)."""
-    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
+    """(3, 3) rotation of a unit quaternion (w, x, y, z) (normalized here)."""
+    v = np.asarray(wxyz, dtype=float)
+    w, x, y, z = (v / math.sqrt(v.dot(v))).tolist()  # np.linalg.norm's sum, without its overhead
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -294,25 +313,34 @@ def _rotation_wxyz(wxyz: Array) -> Array:
 
 
 def _wxyz(R: Array) -> Array:
-    """(4,) unit quaternion (w, x, y, z), w ≥ 0, of a rotation matrix (Shepperd's method; scipy's takes ~40×)."""
-    m = np.asarray(R, dtype=float)
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    i = int(np.argmax([tr, m[0, 0], m[1, 1], m[2, 2]]))
+    """(4,) unit quaternion (w, x, y, z), w ≥ 0, of a rotation matrix (Shepperd's method; scipy's takes ~40×).
+
+    On Python floats (a call is a few µs of a solve's fast path); NaN where a root's argument is negative
+    (no rotation matrix).
+    """
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(R, dtype=float).tolist()
+    tr = m00 + m11 + m22
+    i = max(range(4), key=(tr, m00, m11, m22).__getitem__)  # the first largest, as np.argmax
     if i == 0:
-        s = 2.0 * np.sqrt(1.0 + tr)
-        v = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        s = 2.0 * _sqrt(1.0 + tr)
+        v = [0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
     elif i == 1:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        v = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+        s = 2.0 * _sqrt(1.0 + m00 - m11 - m22)
+        v = [(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s]
     elif i == 2:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        v = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+        s = 2.0 * _sqrt(1.0 + m11 - m00 - m22)
+        v = [(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s]
     else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        v = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+        s = 2.0 * _sqrt(1.0 + m22 - m00 - m11)
+        v = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s]
     q = np.array(v)
-    q /= np.linalg.norm(q)
+    q /= math.sqrt(q.dot(q))  # np.linalg.norm's sum, without its overhead
     return -q if q[0] < 0 else q
+
+
+def _sqrt(a: float) -> float:
+    """√a, NaN for a < 0 (as np.sqrt, without its warning)."""
+    return math.sqrt(a) if a >= 0.0 else math.nan
 
 
 def _pose(wxyz_xyz: Array) -> Array:
@@ -395,34 +423,41 @@ def _support(rm: ReachModel, parent: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the Jacobian stage's kernel, so the first solve is fast.
+    """Compile (or load from numba's cache) the Jacobian stage's kernels, so the first solve is fast.
 
-    A fresh environment compiles it in a few seconds (``make install`` calls this once); later processes
+    A fresh environment compiles them in a few seconds (``make install`` calls this once); later processes
     load the machine code from ``handplan/robot/ik/__pycache__``.
     """
-    from handplan.robot.ik._reach_kernel import evaluate_points, reach_kernel
+    from handplan.robot.ik._reach_kernel import box_frames, box_gaps, evaluate_points, place_palm, reach_q
 
-    eye, z3 = np.eye(3), np.zeros(3)
+    eye, z3, eye4 = np.eye(3), np.zeros(3), np.eye(4)
     tree = (eye[None], z3[None], np.array([-1]), np.array([0]), np.array([[0.0, 0.0, 1.0]]))
     pt = (np.array([0]), np.array([[0.1, 0.0, 0.0]]), np.ones((1, 1), dtype=np.bool_))
     coupling = (np.ones((1, 1)), np.zeros(1))
     evaluate_points(*tree, *pt, *coupling, np.zeros(1), eye, z3, True)
-    reach_kernel(
+    x = np.zeros(15)  # one joint, then the palm's and the object's quaternion and position
+    x[[1, 8]] = 1.0
+    drake_q, free, base_q, object_q = np.array([0]), np.array([0]), np.arange(1, 8), np.arange(8, 15)
+    place_palm(x, object_q, base_q, eye4, eye[:2].copy(), eye[1:].copy(), eye4)
+    bounds, targets = (np.array([-1.0]), np.array([1.0])), np.array([[0.0, 0.1, 0.0]])
+    reach_q(
         *tree,
         *pt,
         *coupling,
-        np.array([-1.0]),
-        np.array([1.0]),
-        np.zeros(1),
-        eye,
-        z3,
+        *bounds,
+        drake_q,
+        free,
+        base_q,
+        object_q,
+        x,
+        eye4,
         True,
         True,
         True,
         eye,
-        0.0,
-        z3,
-        np.array([[0.0, 0.1, 0.0]]),
-        eye,
+        targets,
         _PARAMS,
     )
+    one = np.array([0])
+    R_WG, p_WG = box_frames(*tree, drake_q, x, True, base_q, eye4, object_q, one, eye[None], z3[None])
+    box_gaps(R_WG, p_WG, np.ones((1, 3)), one, one, 0.02)

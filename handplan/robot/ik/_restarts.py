@@ -42,6 +42,7 @@ REACH_RNG_STREAM = 0x4C4D  # the Jacobian stage's restarts draw from default_rng
 # starts: on a grasp the first start is typically 1–4 mm in (its re-solve ~7 ms), random restarts 15–20 mm.
 SHALLOW_DEPTH_M = 0.005
 SAME_CONFIGURATION_TOLERANCE = 1e-3  # restarts that land within this of each other found the same q [rad, m]
+START_TIPS_CACHE_SIZE = 8  # (start, fingers) pairs whose palm-frame tips a model keeps (_tips_B)
 
 
 def _fit_object_pose(
@@ -62,28 +63,47 @@ def _fit_object_pose(
 
 def _place(model: DrakeHandModel, x0: Array, X_WO: Array, task: _Task) -> Array:
     """Return x0 with the object at X_WO and a floating palm placed so its nominal tips meet the targets."""
+    if model.hand.floating:  # the fit and the quaternions compiled (_reach_kernel.place_palm)
+        from handplan.robot.ik._reach_kernel import place_palm
+
+        return place_palm(
+            np.array(x0, dtype=float),
+            model.object_q,
+            model.base_q,
+            np.array(X_WO, dtype=float),
+            _tips_B(model, x0, task.fingers),
+            np.ascontiguousarray(task.tips),
+            np.array(model.hand.X_WB, dtype=float),
+        )
     x = x0.copy()
     x[model.object_q[:4]] = _wxyz(X_WO[:3, :3])
     x[model.object_q[4:]] = X_WO[:3, 3]
-    if model.hand.floating:
+    return x
+
+
+def _tips_B(model: DrakeHandModel, x0: Array, fingers: tuple[str, ...]) -> Array:
+    """(n, 3) the tip-frame origins of ``fingers`` in the palm frame B at x0 [m], by Drake FK.
+
+    The first attempt's start (the nominal posture, or a seed a caller passes again) is the same call after
+    call: the last :data:`START_TIPS_CACHE_SIZE` (start, fingers) pairs' tips are kept on the model (exactly
+    what Drake returned for that x0), a restart's perturbed start is computed.
+    """
+    key = (x0.tobytes(), fingers)
+    tB = model._start_tips.get(key)
+    if tB is None:
         model.set_q(x0)
-        tB = np.array(  # (n, 3)
+        tB = np.array(
             [
                 model.plant.CalcRelativeTransform(model.plant_context, model.base_frame, model.tip_frames[f])
                 .translation()
                 .copy()
-                for f in task.fingers
+                for f in fingers
             ]
         )
-        tW = task.tips @ X_WO[:3, :3].T + X_WO[:3, 3]
-        if len(task.fingers) == 1:
-            X_WB0 = np.asarray(model.hand.X_WB, dtype=float)
-            R, pos = X_WB0[:3, :3], tW[0] - X_WB0[:3, :3] @ tB[0]
-        else:
-            R, pos = _kabsch(tB, tW)
-        x[model.base_q[:4]] = _wxyz(R)
-        x[model.base_q[4:]] = pos
-    return x
+        if len(model._start_tips) >= START_TIPS_CACHE_SIZE:
+            model._start_tips.pop(next(iter(model._start_tips)))  # the oldest
+        model._start_tips[key] = tB
+    return tB
 
 
 def _perturb(
@@ -130,12 +150,12 @@ class _Candidate:
 def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool) -> _Search:
     """Restart until a configuration reaches the contacts without penetration, within the restart budget.
 
-    Each configuration the kinematic search verifies is measured (one signed-distance query). The
+    Each configuration the kinematic search verifies is measured (:meth:`~DrakeHandModel.clearance`). The
     Jacobian stage's come first; a clean one is the answer. With the object's pose fixed (a floating
     hand, or ``X_WO_fixed``) and a hand that is not solved finger by finger, one of them that penetrates
     by at most :data:`SHALLOW_DEPTH_M` is re-solved at once with the pairs bounded (``collision``; its
     other starts' configurations are seldom cleaner, and a shallow one is re-solved in a few ms); a
-    deeper one waits, as the next start (~0.5 ms) may be clean: when none is, the least deep is
+    deeper one waits, as the next start (~0.2 ms with its check) may be clean: when none is, the least deep is
     re-solved once. Then the program's restarts run as they would without the stage. A program
     configuration that penetrates is re-solved at once: warm-started at it the first time, and, when a
     later restart's kinematic solve lands on the same configuration again (the posture cost often draws
@@ -294,9 +314,11 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     """
     if not model.hand.floating:
         return
-    rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
+    rng: np.random.Generator | None = None  # made for the first restart (~20 us; most solves need none)
     for k in range(min(REACH_STARTS, task.restarts + 1)):
-        x = x0 if k == 0 else _restart_start(model, task, x0, rng, k)
+        if k > 0 and rng is None:
+            rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
+        x = x0 if rng is None else _restart_start(model, task, x0, rng, k)
         converged, q = reach(model, task, x)
         if converged and (check := _check(model, q, task)).ok:
             yield _Candidate(True, q, x, k, "Jacobian stage", REACH_SOLVER_NAME, check)
@@ -345,15 +367,6 @@ def _per_finger_candidates(
         elif k == 0 and task.object_fixed:
             break  # with the object fixed, each finger already had its restarts: one is out of reach
     yield False, x, x0, used
-
-
-def _kabsch(a: Array, b: Array) -> tuple[Array, Array]:
-    """R (3, 3), p (3,) minimizing Σ |R a_i + p − b_i|² for (n, 3) point sets [m] (an SVD: ~20 µs)."""
-    a_bar, b_bar = a.mean(axis=0), b.mean(axis=0)
-    U, _, Vt = np.linalg.svd((b - b_bar).T @ (a - a_bar))
-    D = np.diag([1.0, 1.0, float(np.sign(np.linalg.det(U @ Vt))) or 1.0])
-    R = U @ D @ Vt
-    return R, b_bar - R @ a_bar
 
 
 def _yaw_fit(c_W0: Array, t_W: Array) -> tuple[float, Array]:

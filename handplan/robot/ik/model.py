@@ -21,6 +21,7 @@ from handplan._pydrake import pydrake as _drake
 from handplan.core.rotations import quaternion_wxyz
 from handplan.errors import HandError
 from handplan.robot._mesh_copies import converted_copy
+from handplan.robot.ik import _pair_bounds
 from handplan.robot.ik._jacobian import _wxyz
 from handplan.robot.ik._program import _make_solver, _Program, build_program
 from handplan.robot.ik.clearance import (
@@ -58,6 +59,7 @@ class DrakeHandModel:
         joint_index: movable hand joint name -> index into the plant's position vector q.
         joint_names: the movable hand joints in plant order.
         finger_q: finger -> indices into q of that finger's joints (from ``hand.finger_joints``).
+        hand_lower, hand_upper: the limits of the movable hand joints, in ``hand_q`` order [rad] or [m].
         base_q: indices of the floating palm's 7 positions (quaternion wxyz, then xyz), or empty.
         object_q: indices of the object's 7 positions (quaternion wxyz, then xyz).
         separable: True when each finger can be solved on its own (fixed base, fingers share no joint).
@@ -197,6 +199,7 @@ class DrakeHandModel:
                 q_lo[idx[:4]], q_hi[idx[:4]] = -1.0, 1.0
                 q_lo[idx[4:]], q_hi[idx[4:]] = -FREE_POSITION_BOUND_M, FREE_POSITION_BOUND_M
         self.q_lower, self.q_upper = q_lo, q_hi
+        self.hand_lower, self.hand_upper = q_lo[self.hand_q], q_hi[self.hand_q]
         for f in hand.fingers:
             for j in hand.finger_joints[f]:
                 if j not in self.joint_index:
@@ -308,6 +311,8 @@ class DrakeHandModel:
         plant.SetPositions(self.plant_context, q0)
         self._programs: dict[tuple[Any, ...], _Program] = {}
         self._reach: Any = None  # the Jacobian stage's Pinocchio model (ik._jacobian), built on first use
+        self._start_tips: dict[Any, Array] = {}  # (start q, fingers) -> tips in the palm frame (ik._restarts)
+        self._pair_bounds: Any = None  # the clearance's box bounds (ik._pair_bounds; False: none)
         self.solver_name, self._solver, self._options, self._collision_options = _make_solver()
 
     # ---- kinematics ---------------------------------------------------------------------------------
@@ -357,12 +362,17 @@ class DrakeHandModel:
         return pair_distances(self, q, max_distance)
 
     def clearance(self, q: Array, fingers: Sequence[str], max_distance: float = math.inf) -> Clearance:
-        """Smallest signed distances at q [m]; see :func:`~handplan.robot.ik.clearance.measure_clearance`."""
-        return measure_clearance(self, q, fingers, max_distance)
+        """Smallest signed distances at q [m]; see :func:`~handplan.robot.ik.clearance.measure_clearance`.
+
+        Measured with the model's box bounds (:func:`~handplan.robot.ik._pair_bounds.pair_bounds`, made on
+        first use) when it has them.
+        """
+        return measure_clearance(self, q, fingers, max_distance, _pair_bounds.pair_bounds(self))
 
     def q_dict(self, q: Array) -> dict[str, float]:
         """Joint name -> position of the hand's movable joints."""
-        return {n: float(q[self.joint_index[n]]) for n in self.joint_names}
+        values = q.tolist()
+        return {n: values[self.joint_index[n]] for n in self.joint_names}
 
     def q_full(
         self, q_named: Mapping[str, float], X_WB: ArrayLike | None = None, X_WO: ArrayLike | None = None
