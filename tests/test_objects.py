@@ -111,6 +111,37 @@ def test_mesh_projection_is_the_closest_surface_point(cup: Mesh, p: np.ndarray) 
     check_projection(cup, CUP_SAMPLES, p, resolution=3e-3)
 
 
+@PROPERTY
+@given(
+    p=points,
+    name=st.sampled_from(sorted(PRIMITIVES)),
+    snap=st.sampled_from(["none", "face", "edge", "corner"]),
+)
+def test_closest_is_projection_normal_and_distance_at_once(p: np.ndarray, name: str, snap: str) -> None:
+    """closest(p) (a box's in one pass) is project(p), normal_at(project(p)) and signed_distance(p), on and
+    off the surface, at a box's faces, edges and corners too (the points snapped there), and is physical:
+    S on the surface |p − S| = |d| away, its normal a unit vector towards p outside."""
+    shape = PRIMITIVES[name]
+    if isinstance(shape, Box) and snap != "none":
+        h = np.asarray(shape.size) / 2
+        k = {"face": 1, "edge": 2, "corner": 3}[snap]
+        p = p.copy()
+        p[:k] = np.where(p[:k] >= 0.0, 1.0, -1.0) * h[:k]
+    S, n, d = shape.closest(p)
+    np.testing.assert_array_equal(S, shape.project(p))
+    np.testing.assert_array_equal(n, shape.normal_at(shape.project(p)))
+    assert d == shape.signed_distance(p)
+    assert abs(shape.signed_distance(S)) < 1e-12 and np.linalg.norm(p - S) == pytest.approx(abs(d), abs=1e-12)
+    assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-12)
+    if d > 1e-9:  # outside, p is on the side the normal points to (at an edge: the faces' mean normal)
+        assert float(n @ (p - S)) > 0.0
+    many = np.stack([p, S, 0.5 * p])
+    S3, n3, d3 = shape.closest(many)
+    np.testing.assert_array_equal(S3, shape.project(many))
+    np.testing.assert_array_equal(n3, shape.normal_at(shape.project(many)))
+    np.testing.assert_array_equal(d3, shape.signed_distance(many))
+
+
 def kink_margin(shape: Shape, p: np.ndarray) -> float:
     """Distance-like margin from where the signed distance is not differentiable (test-side geometry)."""
     if isinstance(shape, Sphere):

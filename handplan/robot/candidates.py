@@ -183,9 +183,7 @@ class SurfaceQuery:
         """(S, n, sd) by the shape's exact queries (the normal is the one at the projected point S)."""
         if len(P) == 0:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-        sd = np.asarray(self.shape.signed_distance(P), dtype=float).reshape(-1)
-        S = np.asarray(self.shape.project(P), dtype=float).reshape(-1, 3)
-        n = np.asarray(self.shape.normal_at(S), dtype=float).reshape(-1, 3)
+        S, n, sd = self.shape.closest(np.asarray(P, dtype=float).reshape(-1, 3))
         return S, n, sd
 
 

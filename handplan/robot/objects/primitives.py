@@ -114,6 +114,29 @@ class Box(Shape):
             n[off] = unit_rows(Po - np.clip(Po, -h, h), np.array([0.0, 0.0, 1.0]))
         return n
 
+    def _closest(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_project`, :meth:`_normal` at the projection and :meth:`_sd` from one q = |P| − h.
+
+        At the projection S the faces within ON_SURFACE_TOL of the largest q are those P lies beyond (or
+        within the tolerance of), and for a point inside also the nearest face it is moved to: S's normal
+        is their mean, as ``_normal(S)`` gives it (S is on the surface, so its off-surface branch is idle).
+        """
+        h = self._h
+        q = np.abs(P) - h
+        qmax = row_max(q)
+        sd = row_norms(np.maximum(q, 0.0)) + np.minimum(qmax, 0.0)
+        S = np.clip(P, -h, h)
+        active = q >= -ON_SURFACE_TOL
+        inside = qmax < 0.0
+        if np.any(inside):
+            rows = np.flatnonzero(inside)
+            axis = np.argmax(q[rows], axis=1)  # the nearest face
+            S[rows, axis] = np.where(P[rows, axis] >= 0.0, 1.0, -1.0) * h[axis]
+            active[rows, axis] = True
+        v = np.where(S >= 0.0, 1.0, -1.0) * active  # the faces' normals, each ±1 along its axis
+        count = v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]  # ≥ 1: S is on some face
+        return S, v / np.sqrt(count)[:, None], sd  # unit_rows of v: the same divisions
+
     def _centroid(self) -> np.ndarray:
         return np.zeros(3)
 

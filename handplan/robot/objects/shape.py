@@ -114,6 +114,14 @@ class Shape(ABC):
     @abstractmethod
     def _normal(self, P: np.ndarray) -> np.ndarray: ...
 
+    def _closest(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(S, n, sd) of points P (k, 3): the projections, the normals at them and the signed distances.
+
+        A shape may compute the three in one pass (the box does); this default asks for each.
+        """
+        S = self._project(P)
+        return S, self._normal(S), self._sd(P)
+
     @abstractmethod
     def _centroid_inertia_unit_mass(self) -> np.ndarray:
         """Inertia [m²] per kg of the uniform-density shape about its volume centroid."""
@@ -184,6 +192,18 @@ class Shape(ABC):
         P, single = points(p_OQ, "p_OQ")
         S = self._project(P)  # (k, 3)
         return _readonly(S[0] if single else S)
+
+    def closest(self, p_OQ: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p_OS, n_O, d): :meth:`project`, :meth:`normal_at` and :meth:`signed_distance` of point(s) Q at once.
+
+        Shaped as those methods return them ((3,), (3,), float for one point; (k, 3), (k, 3), (k,) for k);
+        read-only. The normal is the one at the projection S.
+        """
+        P, single = points(p_OQ, "p_OQ")
+        S, n, d = self._closest(P)
+        if single:
+            return _readonly(S[0]), _readonly(n[0]), float(d[0])  # type: ignore[return-value]
+        return _readonly(S), _readonly(n), _readonly(d)
 
     def normal_at(self, p_OQ: Any) -> np.ndarray:
         """Outward unit normal(s) n_O, (3,) or (k, 3), at the projection of point(s) Q onto the surface.
