@@ -386,11 +386,13 @@ def point_kinematics(
     R_WB: Array,
     p_WB: Array,
     floating: bool,
+    support: NDArray[np.bool_] | None = None,
 ) -> tuple[Array, Array]:
     """Points fixed in joint frames: their positions (3m,) in W [m] and Jacobian (3m, k [+ 6]) at z and the palm.
 
     ``parent`` (m,) the joint each point is fixed in (−1: the palm), ``local`` (m, 3) its position there;
-    the columns as in :func:`tip_kinematics`.
+    the columns as in :func:`tip_kinematics`. ``support``: the points' joint supports when the caller has
+    them already (the push keeps them per hand), else computed here.
     """
     from handplan.robot.ik._reach_kernel import evaluate_points
 
@@ -402,7 +404,7 @@ def point_kinematics(
         rm.axes,
         parent,
         np.ascontiguousarray(local),
-        _support(rm, parent),
+        _support(rm, parent) if support is None else support,
         rm.C,
         rm.c0,
         z,

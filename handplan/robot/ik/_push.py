@@ -52,7 +52,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handplan._pydrake import pydrake as _drake
-from handplan.robot.ik._jacobian import REACH_TOLERANCE_M, _pose, _wxyz, reach, reach_model
+from handplan.robot.ik._jacobian import REACH_TOLERANCE_M, _pose, _wxyz, point_kinematics, reach, reach_model
 from handplan.robot.ik._resolve import MIN_DISTANCE_M, TIP_MIN_DISTANCE_M
 from handplan.robot.ik.result import TIP_TOLERANCE_M
 
@@ -357,24 +357,7 @@ def _kinematics(
     p_WB: Array,
 ) -> tuple[Array, Array]:
     """Points fixed in joint frames (parent (m,), local (m, 3) [m]): (3m,) in W [m], Jacobian (3m, k + 6)."""
-    from handplan.robot.ik._reach_kernel import evaluate_points  # compiled; imported when first needed
-
-    return evaluate_points(
-        rm.pl_R,
-        rm.pl_p,
-        rm.parents,
-        rm.kinds,
-        rm.axes,
-        parent,
-        np.ascontiguousarray(local),
-        pm.support[parent + 1],
-        rm.C,
-        rm.c0,
-        z,
-        R_WB,
-        p_WB,
-        True,
-    )
+    return point_kinematics(rm, parent, local, z, R_WB, p_WB, True, support=pm.support[parent + 1])
 
 
 def _lowest_points(pm: _PushModel, i: int, query: Any, g: Any, n_W: Array) -> Array:
