@@ -142,6 +142,19 @@ def test_closest_is_projection_normal_and_distance_at_once(p: np.ndarray, name: 
     np.testing.assert_array_equal(d3, shape.signed_distance(many))
 
 
+@PROPERTY
+@given(p=points)
+def test_mesh_closest_is_projection_normal_and_distance_at_once(cup: Mesh, p: np.ndarray) -> None:
+    """A mesh's closest (two triangle queries instead of three) is project, normal_at(project) and
+    signed_distance exactly; its hull's vertices are those of the hull of its trimesh."""
+    many = np.stack([p, cup.project(p), 0.5 * p])
+    S, n, d = cup.closest(many)
+    np.testing.assert_array_equal(S, cup.project(many))
+    np.testing.assert_array_equal(n, cup.normal_at(cup.project(many)))
+    np.testing.assert_array_equal(d, cup.signed_distance(many))
+    np.testing.assert_array_equal(cup.hull_vertices_O, cup.as_trimesh().convex_hull.vertices)
+
+
 def kink_margin(shape: Shape, p: np.ndarray) -> float:
     """Distance-like margin from where the signed distance is not differentiable (test-side geometry)."""
     if isinstance(shape, Sphere):

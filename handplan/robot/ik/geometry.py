@@ -107,7 +107,7 @@ def as_collision_geometry(obj: Any) -> CollisionGeometry | None:
     if kind == "cylinder":
         return CollisionGeometry.cylinder(obj.radius, obj.length)
     if kind == "mesh":
-        return CollisionGeometry.convex(np.asarray(obj.as_trimesh().convex_hull.vertices, dtype=float))
+        return CollisionGeometry.convex(np.asarray(obj.hull_vertices_O, dtype=float))
     raise GraspError(
         f"cannot use {obj!r} as collision geometry; accepted: a handplan.robot.objects shape "
         f"({', '.join(('box', 'sphere', 'cylinder', 'mesh'))}) or a CollisionGeometry"

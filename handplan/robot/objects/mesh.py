@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 import trimesh
 
+from handplan.core._arrays import readonly as _readonly
 from handplan.errors import ObjectError
 from handplan.robot.objects._mesh_kernels import closest_on_triangles, winding_numbers
 from handplan.robot.objects._validate import positive
@@ -176,6 +177,11 @@ class Mesh(Shape):
     def _project(self, P: np.ndarray) -> np.ndarray:
         return self._query(P)[0]
 
+    def _closest(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_project`, :meth:`_normal` at the projection and :meth:`_sd` from two queries, not three."""
+        S, dist, sign, _ = self._query(P)
+        return S, self._normal(S), sign * dist
+
     def _normal(self, P: np.ndarray) -> np.ndarray:
         S, dist, sign, near = self._query(P)
         n = sign[:, None] * unit_rows(P - S, np.array([0.0, 0.0, 1.0]))
@@ -213,6 +219,11 @@ class Mesh(Shape):
     def as_trimesh(self) -> trimesh.Trimesh:
         """Return a copy of the loaded mesh, scaled to metres, in O."""
         return self._mesh.copy()
+
+    @property
+    def hull_vertices_O(self) -> np.ndarray:
+        """(h, 3) the vertices of the mesh's convex hull in O [m] (computed once: trimesh caches the hull)."""
+        return _readonly(self._mesh.convex_hull.vertices)
 
     def _geometry_dict(self) -> dict[str, Any]:
         return {"file": str(self.file), "scale": float(self.scale)}
