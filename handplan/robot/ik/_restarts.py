@@ -210,7 +210,8 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
         if depth <= PENETRATION_TOLERANCE_M:
             return _Search(True, q, used, how, reached, clearance, cand.solver, cand.check)
         if solver == REACH_SOLVER_NAME and collision and depth <= PUSH_MAX_DEPTH_M:
-            # the push first (~1 ms): out of the object with the tips kept; verified as any answer is
+            # the push first (~2 ms, a small QP a round): out of the object with the tips kept; verified as
+            # any answer is
             q_push = push_out(model, task, q)
             if q_push is not None and (check_push := _check(model, q_push, task)).ok:
                 clearance_push = model.clearance(q_push, task.fingers)
