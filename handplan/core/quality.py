@@ -184,7 +184,8 @@ def force_closure(grasp: Grasp, mu: float, k: int = DEFAULT_PYRAMID_EDGES) -> bo
     Lawson–Hanson ``nnls``, exact in finitely many steps): its residual is zero (to rounding) in closure,
     and otherwise at least Σ_j |u·w_j| > 0 for the direction u of a supporting plane through the origin
     (u·w_j ≤ 0 for all j, not all zero), so the test needs no hull and no tolerance on a distance. About
-    20× faster than ε in 6D (the search tests every candidate it plans first with it).
+    10× faster than ε in 6D (0.1 against 1.0 ms on a 4-contact box grasp); the search tests every candidate
+    it plans first with it.
 
     Args:
         grasp: contacts and outward unit normals in O (origin at the COM).

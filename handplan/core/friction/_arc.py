@@ -24,7 +24,7 @@ from handplan.core.friction._evaluator import Evaluator
 __all__ = ["ARC_TOL_RAD", "arc_search"]
 
 ARC_TOL_RAD = 1e-13  # the bracket is closed when it is this narrow [rad] (V rises ~10³ N²/rad off a kink)
-_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0  # 1/φ: the golden section's interior points divide the bracket so
+_INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0  # 1/φ: interior points there keep one for the next, narrower bracket
 
 Array = NDArray[np.float64]
 
