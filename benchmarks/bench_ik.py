@@ -16,8 +16,9 @@ The peers (benchmarks/ik_peers.py) solve the same targets at the same tolerance,
 other with handplan (back to back, so the shared machine's drift hits all alike): a plain Pinocchio
 damped-least-squares loop and pink, each with the nominal start and 20 random restarts. They are given
 the object's pose and check no collision; handplan's every answer is measured for penetration (the
-object, when the model has one, and the hand itself) and, on a fixed-base hand, finds the object's yaw
-and position too. The project's targets are >= 99 % success and a median <= 5 ms on Allegro.
+object, when the model has one, and the hand itself). A fixed-base hand is run twice by handplan: with
+the object's pose free (it finds the yaw and position too) and given (``X_WO_fixed``: the peers'
+problem). The project's targets are >= 99 % success and a median <= 5 ms on Allegro.
 """
 
 from __future__ import annotations
@@ -109,33 +110,43 @@ def bench(name: str, n_targets: int, seed: int, peers: tuple[str, ...] = PEERS) 
     for peer in peer_models.values():  # their first calls' imports and set-up, before timing
         run_peer(peer, [(targets[0][0], targets[0][1], targets[0][3])], seed)
     peer_results: dict[str, list] = {kind: [] for kind in peers}
-    times, restarts, ok, fails, solvers = [], [], [], [], []
+    # handplan's runs: a floating hand's object pose is its own (fixed); a fixed-base hand is run with the
+    # pose free (handplan finds the yaw and position) and given (X_WO_fixed, the peers' problem)
+    modes = ("",) if hand.floating else ("pose free", "pose given")
+    runs: dict[str, dict[str, list]] = {
+        m: {"t": [], "r": [], "ok": [], "fails": [], "solver": []} for m in modes
+    }
     for k, (p, n, g, X_WO) in enumerate(targets):
-        res = ik.solve_ik(model, p, n, g, seed=k)
-        times.append(res.time_s)
-        restarts.append(res.restarts_used)
-        ok.append(res.success)
-        solvers.append(res.solver)
-        if not res.success:
-            fails.append(res.reason)
+        for mode in modes:
+            res = ik.solve_ik(model, p, n, g, seed=k, X_WO_fixed=X_WO if mode == "pose given" else None)
+            run = runs[mode]
+            run["t"].append(res.time_s)
+            run["r"].append(res.restarts_used)
+            run["ok"].append(res.success)
+            run["solver"].append(res.solver)
+            if not res.success:
+                run["fails"].append(res.reason)
         if hand.floating:  # the pose handplan fixes for a floating hand: gravity down, yaw 0, origin
             X_WO = np.eye(4)
             X_WO[:3, :3] = rotation_gravity_down(g)
         for kind, peer in peer_models.items():  # the same target, right after
             peer_results[kind] += run_peer(peer, [(p, n, X_WO)], seed, first=k)
-    lm = solvers.count(ik.REACH_SOLVER_NAME)
-    rows = [
-        _row(
-            name,
-            f"handplan solve_ik ({lm} by its Jacobian stage, {len(solvers) - lm} by {model.solver_name})",
-            times,
-            ok,
-            restarts,
-            build_s=build_s,
-            fails=fails,
-            checks="tips, attitude, pads, limits, mimic, collision",
+    rows = []
+    for mode, run in runs.items():
+        lm = run["solver"].count(ik.REACH_SOLVER_NAME)
+        rows.append(
+            _row(
+                name,
+                f"handplan solve_ik{', object ' + mode if mode else ''} ({lm} by its Jacobian stage, "
+                f"{len(run['solver']) - lm} by {model.solver_name})",
+                run["t"],
+                run["ok"],
+                run["r"],
+                build_s=build_s,
+                fails=run["fails"],
+                checks="tips, attitude, pads, limits, mimic, collision",
+            )
         )
-    ]
     for kind in peers:
         res_p = peer_results[kind]
         checks = "tips, pads, limits (clipped), mimic; object pose given" + (
@@ -160,21 +171,27 @@ def run(smoke: bool = False) -> list[dict]:
     n = 5 if smoke else 100
     rows = []
     for name in hand_names():
-        ours, *peers = bench(name, n, seed=0)
+        result = bench(name, n, seed=0)
+        ours_rows = [r for r in result if r["solver"].startswith("handplan")]
+        peers = [r for r in result if not r["solver"].startswith("handplan")]
         target = "≥ 99 % ok" + ("; median ≤ 5 ms" if name == "allegro_right" else "")
-        for peer in peers:
-            rows.append(
-                {
-                    "benchmark": f"IK {name} [ms] ({100 * ours['ok'] / ours['n']:.0f} % of {ours['n']} "
-                    f"reachable targets ok; {peer['solver']} {100 * peer['ok'] / peer['n']:.0f} % ok, "
-                    f"p90 {ours['p90_ms']:.3g} vs {peer['p90_ms']:.3g} ms)",
-                    "ours": ours["median_ms"],
-                    "baseline": peer["median_ms"],
-                    "ratio": peer["median_ms"] / ours["median_ms"],
-                    "target": target
-                    + f" (baseline: Pinocchio {peer['solver'][6:]}, same targets, no collision check)",
-                }
-            )
+        for ours in ours_rows:
+            mode = ours["solver"].split(" (")[0].removeprefix("handplan solve_ik")  # "", ", object pose …"
+            for peer in peers:
+                rows.append(
+                    {
+                        "benchmark": f"IK {name}{mode} [ms] ({100 * ours['ok'] / ours['n']:.0f} % of "
+                        f"{ours['n']} reachable targets ok; {peer['solver']} "
+                        f"{100 * peer['ok'] / peer['n']:.0f} % ok, p90 {ours['p90_ms']:.3g} vs "
+                        f"{peer['p90_ms']:.3g} ms)",
+                        "ours": ours["median_ms"],
+                        "baseline": peer["median_ms"],
+                        "ratio": peer["median_ms"] / ours["median_ms"],
+                        "target": target
+                        + f" (baseline: Pinocchio {peer['solver'][6:]}, same targets, object "
+                        "pose given, no collision check)",
+                    }
+                )
     return rows
 
 

@@ -200,12 +200,15 @@ def test_floating_hand_fixes_the_object_position():
 
 
 def test_fixed_object_pose_per_finger_on_trifinger():
-    """With X_WO given, the TriFinger's independent fingers are solved one at a time."""
+    """With X_WO given, the TriFinger's independent fingers are solved each on its own: the Jacobian stage
+    keeps each finger from the start that reached it, the program solves them one at a time. Targets at
+    the edge of the workspace (fingers nearly straight, up to 35 cm out) are among these 12: before the
+    fingers were merged across starts, about one in five such targets failed (47 of 60, seed 0)."""
     hand = load_hand("trifinger")
     model = ik.get_hand_model(hand)
     assert model.separable
     rng = np.random.default_rng(5)
-    for k in range(3):
+    for k in range(12):
         p, n, g, X_WO = make_target(hand, rng)
         res = ik.solve_ik(model, p, n, g, X_WO_fixed=X_WO, seed=k)
         assert res.success, res.reason
@@ -564,22 +567,28 @@ def test_jacobian_stage_kinematics_match_pinocchio_and_finite_differences(name):
             np.testing.assert_allclose(J[:, c], fd, atol=1e-7)
 
 
-FLOATING_HANDS = [h for h in HANDS if load_hand(h).floating]  # the hands the Jacobian stage serves
-
-
-@pytest.mark.parametrize("name", FLOATING_HANDS)
+@pytest.mark.parametrize("name", HANDS)
 def test_jacobian_stage_answers_are_verified_by_pinocchio(name):
     """Answers of the Jacobian stage (solver "LM") reach the contacts by Pinocchio's FK from the URDF, at the
-    gravity attitude, with the joints in their limits, mimic joints following and flat pads facing −n."""
+    gravity attitude, with the joints in their limits, mimic joints following and flat pads facing −n. A
+    fixed-base hand is given the object's pose (the stage serves it then): the answer keeps that pose and
+    no link goes through the floor."""
     hand = load_hand(name)
     model = ik.get_hand_model(hand)
     pm = torques.get_pinocchio_model(hand)
     rng = np.random.default_rng(2025)
     by_stage = 0
     for k in range(5):
-        p, n, g, _ = make_target(hand, rng)
-        res = ik.solve_ik(model, p, n, g, seed=k)
+        p, n, g, X_WO = make_target(hand, rng)
+        res = ik.solve_ik(model, p, n, g, seed=k, X_WO_fixed=None if hand.floating else X_WO)
         assert res.success, res.reason
+        if not hand.floating:
+            np.testing.assert_allclose(res.X_WO, X_WO, atol=1e-12)
+            if hand.floor is not None:
+                ch = coal_hand(name)
+                X_WB = np.asarray(res.X_WB)
+                d_floor = ch.floor_distance(ch.q_vector(res.q, X_WB), X_WB, hand.floor)[0]
+                assert d_floor >= -ik.PENETRATION_TOLERANCE_M
         if res.solver != ik.REACH_SOLVER_NAME:
             continue
         by_stage += 1
@@ -625,10 +634,13 @@ def test_jacobian_stage_keeps_joints_at_their_limits():
     assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
 
 
+@pytest.mark.parametrize("pose_given", [True, False])
 @pytest.mark.parametrize("name", ["panda", "trifinger"])
-def test_fixed_base_hands_are_answered_by_the_program_clean(name):
-    """A known clean grasp of a box (tests/data/known_grasps.yaml): a fixed-base hand skips the Jacobian stage
-    (it has no posture cost; the program keeps the arm near its nominal posture) and the answer is clean."""
+def test_fixed_base_hands_are_answered_clean(name, pose_given):
+    """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
+    fixed-base hand's answer comes from the Jacobian stage; with it free, from the program (the stage has
+    no posture cost and would place the object wherever the tips fit). Either answer is clean and verified
+    independently (coal distances, Pinocchio FK)."""
     g = KNOWN_GRASPS[name]
     hand = load_hand(name)
     box = ik.CollisionGeometry.box(*g["box"])
@@ -638,8 +650,11 @@ def test_fixed_base_hands_are_answered_by_the_program_clean(name):
     n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
     g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
     model = ik.get_hand_model(hand, box)
-    res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers)
-    assert res.success and res.collision_checked and res.solver in ("SNOPT", "IPOPT"), res.reason
+    res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO if pose_given else None, fingers=fingers)
+    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT")
+    assert res.success and res.collision_checked and res.solver in solvers, (res.solver, res.reason)
+    if pose_given:
+        np.testing.assert_allclose(res.X_WO, X_WO, atol=1e-9)
     (d_obj, link), d_self = _coal_distances(hand, model, res, box)
     assert d_obj >= -PENETRATION_TOLERANCE_M, link
     assert d_self >= -PENETRATION_TOLERANCE_M
@@ -743,3 +758,120 @@ def test_the_push_keeps_the_tips_and_never_goes_deeper(monkeypatch):
     assert all(after <= before + 1e-9 for before, after, _ in seen)
     clean = [b for b, a, _ in seen if a <= ik.PENETRATION_TOLERANCE_M]
     assert len(clean) >= len(seen) / 2 and max(clean) > ik.PENETRATION_TOLERANCE_M
+
+
+def test_the_check_holds_a_free_object_above_the_floor(monkeypatch):
+    """A fixed-base hand's free object is bounded above the floor (its lowest point, at this attitude, on
+    z = floor): the FK check that every answer passes rejects a configuration with the object moved below
+    that bound, whatever the tips do, and accepts the answer itself."""
+    from handplan.robot.ik import _task
+    from handplan.robot.ik import solve as solve_module
+
+    hand = load_hand("panda")
+    g = KNOWN_GRASPS["panda"]
+    box = ik.CollisionGeometry.box(*g["box"])
+    model = ik.get_hand_model(hand, box)
+    X_WO = _pose(g["X_WO"])
+    fingers = list(g["contacts"])
+    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
+    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
+    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    seen = {}
+    solve_clean = solve_module._solve_clean
+
+    def keep_task(model_, task, x0, collision):
+        seen["task"] = task
+        return solve_clean(model_, task, x0, collision)
+
+    monkeypatch.setattr(solve_module, "_solve_clean", keep_task)
+    res = ik.solve_ik(model, p, n, g_O, fingers=fingers)
+    assert res.success, res.reason
+    task = seen["task"]
+    iz = model.object_q[6]
+    lowest = hand.floor + box.support(g_O)  # the box's lowest point at the floor
+    assert task.lower[iz] == pytest.approx(max(lowest, float(np.max(p @ g_O)) + hand.floor))
+    q = model.q_full(res.q)
+    q[model.object_q[4:]] = res.X_WO[:3, 3]
+    assert _task._check(model, q, task).ok
+    below = q.copy()
+    below[iz] = task.lower[iz] - 1e-3
+    check = _task._check(model, below, task)
+    assert check.joint_violation == pytest.approx(1e-3, rel=1e-6) and not check.ok
+
+
+def test_the_jacobian_stage_keeps_a_free_object_above_its_bound(monkeypatch):
+    """With a fixed-base hand's object free, the stage moves the object too: its height is kept at or above
+    the task's bound (the floor's) by projection, from a start below it, and what converges passes the FK
+    check (tips, attitude, limits, the object's bound)."""
+    from handplan.robot.ik import _jacobian, _task
+    from handplan.robot.ik import solve as solve_module
+
+    hand = load_hand("panda")
+    g = KNOWN_GRASPS["panda"]
+    box = ik.CollisionGeometry.box(*g["box"])
+    model = ik.get_hand_model(hand, box)
+    X_WO = _pose(g["X_WO"])
+    fingers = list(g["contacts"])
+    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
+    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
+    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    seen = {}
+    solve_clean = solve_module._solve_clean
+
+    def keep_task(model_, task, x0, collision):
+        seen["task"] = task
+        return solve_clean(model_, task, x0, collision)
+
+    monkeypatch.setattr(solve_module, "_solve_clean", keep_task)
+    res = ik.solve_ik(model, p, n, g_O, fingers=fingers)
+    assert res.success, res.reason
+    task = seen["task"]
+    iz = model.object_q[6]
+    q = model.q_full(res.q)
+    q[model.object_q[4:]] = res.X_WO[:3, 3]
+    for lift in (0.0, 0.03, 0.08):  # the bound at the answer's height, then above it: the hand must follow
+        bounded = _task._Task(**{**task.__dict__, "lower": task.lower.copy()})
+        bounded.lower[iz] = q[iz] + lift
+        start = q.copy()
+        start[iz] = bounded.lower[iz] - 0.05  # a start below the bound
+        converged, q_lm = _jacobian.reach(model, bounded, start)
+        assert q_lm[iz] >= bounded.lower[iz] - 1e-12
+        if converged:
+            assert _task._check(model, q_lm, bounded).ok
+        assert converged or lift > 0.0  # at the answer's own height it converges
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5_allegro"])
+def test_a_seeded_fixed_base_with_the_object_free_is_answered_by_the_stage(name):
+    """A fixed-base hand choosing the object's pose: seeded with a clean configuration whose tips are the
+    targets (the search's case), the Jacobian stage answers near the seed (solver "LM"), verified by
+    Pinocchio FK with the object above the floor; unseeded, the program (SNOPT) answers."""
+    hand = load_hand(name)
+    model = ik.get_hand_model(hand)
+    pm = torques.get_pinocchio_model(hand)
+    rng = np.random.default_rng(31)
+    fingers = well_posed_fingers(hand)
+    q = random_clean_q(hand, rng)
+    X_WB = np.asarray(hand.X_WB, dtype=float)
+    pin.framesForwardKinematics(pm.model, pm.data, pm.q_vector(q, X_WB))
+    tips_W = np.array([pm.data.oMf[pm.tip_frame_ids[f]].translation for f in fingers])
+    R_WO = _random_rotation(rng)
+    p_WO = tips_W.mean(axis=0)
+    n = rng.normal(size=tips_W.shape)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    for i, f in enumerate(fingers):  # a flat pad faces its contact: n = −pad normal
+        if f in hand.pad_normals:
+            n[i] = -R_WO.T @ pm.data.oMf[pm.tip_frame_ids[f]].rotation @ hand.pad_normals[f]
+    p = (tips_W - p_WO) @ R_WO - hand.tip_radius * n
+    g = R_WO.T @ np.array([0.0, 0.0, -1.0])
+    seeded = ik.solve_ik(model, p, n, g, fingers=fingers, q_seed=q)
+    assert seeded.success and seeded.solver == ik.REACH_SOLVER_NAME, (seeded.solver, seeded.reason)
+    errs, att = independent_check(hand, seeded, p, n, g)
+    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+    _within_limits(hand, seeded.q)
+    assert max(abs(seeded.q[j] - q[j]) for j in q) < 0.5  # near the seed (the start is an exact answer)
+    if hand.floor is not None:
+        lowest = float(seeded.X_WO[2, 3]) - float(np.max(p @ g))  # the contacts' lowest point
+        assert lowest >= hand.floor - 1e-9
+    unseeded = ik.solve_ik(model, p, n, g, fingers=fingers)
+    assert unseeded.solver in ("SNOPT", "IPOPT")

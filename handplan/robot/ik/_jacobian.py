@@ -209,7 +209,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     ``q`` is x with the hand joints, a floating palm and a free object moved; the object keeps R_WO =
     R_z(ψ) R0. The caller verifies it with Drake (the stage's own convergence is not the promise).
     """
-    from handplan.robot.ik._reach_kernel import reach_q
+    from handplan.robot.ik._reach_kernel import P_OBJECT_Z_MIN, reach_q
 
     rm = reach_model(model)
     if not rm.supported:
@@ -222,6 +222,10 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         targets = np.array([task.tips[i] if f is None else task.pad(f) for i, f in pads])
     else:
         targets = np.ascontiguousarray(task.tips)
+    prm = _PARAMS
+    if pos_free and math.isfinite(z_min := float(task.lower[model.object_q[6]])):
+        prm = _PARAMS.copy()  # the object above the floor a fixed base stands on
+        prm[P_OBJECT_Z_MIN] = z_min
     converged, q = reach_q(
         rm.pl_R,
         rm.pl_p,
@@ -246,7 +250,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         pos_free,
         np.ascontiguousarray(task.R0),
         targets,
-        _PARAMS,
+        prm,
     )
     return bool(converged), q
 
@@ -294,6 +298,7 @@ _PARAMS = np.array(  # the kernel's prm, in its P_* order
         MAX_REJECTED_STEPS,
         STALL_ITERATIONS,
         BOUND_TOLERANCE,
+        -math.inf,  # a free object's lowest height: set per task (reach)
     ],
     dtype=float,
 )

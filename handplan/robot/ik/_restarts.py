@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import chain
 from typing import TYPE_CHECKING
 
@@ -37,6 +37,8 @@ WIDE_RESTART_FRACTION = 0.5  # the later half of the restarts sample the joints 
 RESTART_PALM_ANGLE_RAD = 0.4  # restart perturbation of a floating palm's orientation [rad]
 RESTART_PALM_SHIFT_M = 0.02  # restart perturbation of a floating palm's position [m]
 REACH_STARTS = 4  # Jacobian-stage starts (the first attempt's and restarts) before the program's solver
+REACH_STARTS_PER_FINGER = 32  # ... per finger of a separable hand with the object fixed (_reach_per_finger)
+REACH_ROUNDS = 4  # ... and its rounds: configurations, each finger re-solved from a new start [-]
 REACH_RNG_STREAM = 0x4C4D  # the Jacobian stage's restarts draw from default_rng((this, seed)) [-]
 # A Jacobian-stage configuration this little inside is re-solved at once, not after the stage's other
 # starts: on a grasp the first start is typically 1–4 mm in (its re-solve ~7 ms), random restarts 15–20 mm.
@@ -306,23 +308,75 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
 
     Its starts are the first attempt's and up to ``REACH_STARTS − 1`` restarts drawn like the program's,
     from their own random stream (``task.rng`` is left to the program's restarts, which therefore start
-    exactly as they would without this stage).
+    exactly as they would without this stage). A separable hand with the object fixed is solved one
+    finger at a time (:func:`_reach_per_finger`).
 
-    Only for a floating hand: the stage reaches the contacts without the program's posture cost, and a
-    fixed-base hand (an arm's redundant joints, or an object pose the IK chooses) could land in a valid
-    but odd posture (a Panda answer put the object 6 cm above the floor instead of 80 cm): the program
-    solves those as before.
+    For a floating hand, and for a fixed-base hand whose object position is given (``X_WO_fixed`` or
+    ``p_WO``; the yaw may stay free). A fixed-base hand that also chooses where the object is gets the
+    stage's first start only, and only from a caller's ``q_seed`` (the search's sampled configuration
+    that nearly touches these contacts; the object kept above the floor): the stage has no posture cost,
+    and from random starts, with the object's position free, it lands wherever the tips fit (a Panda
+    answer put the object 6 cm above the floor instead of 80 cm), valid but far from both the seed and
+    the nominal posture the program's posture cost prefers. Unseeded, such a hand goes to the program.
     """
-    if not model.hand.floating:
+    starts = min(REACH_STARTS, task.restarts + 1)
+    if not model.hand.floating and not _object_position_pinned(model, task):
+        if not task.seeded:
+            return
+        starts = 1
+    if model.separable and task.object_fixed:
+        yield from _reach_per_finger(model, task, x0)
         return
     rng: np.random.Generator | None = None  # made for the first restart (~20 us; most solves need none)
-    for k in range(min(REACH_STARTS, task.restarts + 1)):
+    for k in range(starts):
         if k > 0 and rng is None:
             rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
         x = x0 if rng is None else _restart_start(model, task, x0, rng, k)
         converged, q = reach(model, task, x)
         if converged and (check := _check(model, q, task)).ok:
             yield _Candidate(True, q, x, k, "Jacobian stage", REACH_SOLVER_NAME, check)
+
+
+def _reach_per_finger(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator[_Candidate]:
+    """The Jacobian stage on a separable hand with the object fixed: each finger its own chain, solved alone.
+
+    A finger starts at x0, then at up to ``REACH_STARTS_PER_FINGER − 1`` random starts of its own joints
+    (uniform in their limits; ~0.05 ms each with its check): a finger whose contact lies at the edge of
+    its workspace (nearly straight) is reached from one start in five or so, and one finger's failure no
+    longer spoils the others'. When every finger is reached, the configuration is yielded (verified as
+    any is); up to ``REACH_ROUNDS − 1`` further rounds re-solve every finger from a new random start (a
+    posture with a link in another or in the object is replaced). A finger no start reaches ends the
+    stage: the program's per-finger solves follow. ``restarts`` 0: one start per finger, one round.
+    """
+    rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
+    tries = REACH_STARTS_PER_FINGER if task.restarts > 0 else 1
+    q = x0.copy()
+    subtasks = {
+        f: replace(task, fingers=(f,), tips=task.tips[i : i + 1], normals=task.normals[i : i + 1])
+        for i, f in enumerate(task.fingers)
+    }
+    for rnd in range(REACH_ROUNDS if task.restarts > 0 else 1):
+        for f in task.fingers:
+            idx = model.finger_q[f]
+            for j in range(tries if rnd == 0 else 1):
+                x = q if rnd == 0 and j == 0 else _perturb(model, q, rng, idx, wide=True)
+                converged, qf = reach(model, subtasks[f], x)
+                if converged and _check(model, qf, task, (f,)).ok:
+                    q[idx] = qf[idx]
+                    break
+            else:
+                if rnd == 0:
+                    return  # out of the stage's reach from these starts
+        if (check := _check(model, q, task)).ok:
+            yield _Candidate(
+                True, q.copy(), x0, rnd, "Jacobian stage, one finger at a time", REACH_SOLVER_NAME, check
+            )
+
+
+def _object_position_pinned(model: DrakeHandModel, task: _Task) -> bool:
+    """The object's position is given: its three position bounds are equal."""
+    i = model.object_q[4:]
+    return bool(np.all(task.lower[i] == task.upper[i]))
 
 
 def _per_finger_candidates(

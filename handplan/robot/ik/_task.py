@@ -78,6 +78,7 @@ class _Task:
     restarts: int
     seed: int  # of solve_ik's restarts: the program's draw from default_rng(seed), the Jacobian stage's
     resolves: int | None = None  # collision re-solves allowed (None: one per configuration that penetrates)
+    seeded: bool = False  # the first start is the caller's q_seed (not the nominal posture)
     _rng: np.random.Generator | None = None
     _Qg: tuple[Array, Array, Array] | None = None
 
@@ -109,7 +110,9 @@ class _Check:
     tip_errors: Array  # (n,) [m]
     attitude: float  # [rad]
     pad_angle: float  # [rad], largest over the flat-pad fingers (0 for none)
-    joint_violation: float  # [rad] or [m], largest excursion past a joint limit or mimic coupling
+    joint_violation: (
+        float  # [rad] or [m], largest excursion past a joint limit, mimic coupling or object bound
+    )
 
     @property
     def ok(self) -> bool:
@@ -122,7 +125,11 @@ class _Check:
 
 
 def _check(model: DrakeHandModel, q: Array, task: _Task, fingers: tuple[str, ...] | None = None) -> _Check:
-    """Verify q by forward kinematics: tip errors, attitude and pad directions (of ``fingers``)."""
+    """Verify q by forward kinematics: tip errors, attitude and pad directions (of ``fingers``), limits.
+
+    The limits: each hand joint's, each mimic coupling, and the object position's bounds in ``task`` (a
+    given position, or a free object's height above the floor a fixed base stands on).
+    """
     fingers = task.fingers if fingers is None else fingers
     model.set_q(q)
     plant, ctx, frame_O = model.plant, model.plant_context, model.object_frame
@@ -138,6 +145,9 @@ def _check(model: DrakeHandModel, q: Array, task: _Task, fingers: tuple[str, ...
     R_WO = frame_O.CalcPoseInWorld(ctx).rotation().matrix()
     qh = q[model.hand_q]
     viol = float(np.maximum(model.hand_lower - qh, qh - model.hand_upper).max(initial=0.0))
+    # the object's position within the task's bounds (a free object above the floor a fixed base stands on)
+    io = model.object_q[4:]
+    viol = max(viol, float(np.maximum(task.lower[io] - q[io], q[io] - task.upper[io]).max()))
     if model.mimic:
         qs = q.tolist()
         for i, m, mult, off in model.mimic:
