@@ -638,9 +638,9 @@ def test_jacobian_stage_keeps_joints_at_their_limits():
 @pytest.mark.parametrize("name", ["panda", "trifinger"])
 def test_fixed_base_hands_are_answered_clean(name, pose_given):
     """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
-    fixed-base hand's answer comes from the Jacobian stage; with it free, from the program (the stage has
-    no posture cost and would place the object wherever the tips fit). Either answer is clean and verified
-    independently (coal distances, Pinocchio FK)."""
+    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, the object
+    moves and stays above the floor. Either answer is clean and verified independently (coal distances,
+    Pinocchio FK)."""
     g = KNOWN_GRASPS[name]
     hand = load_hand(name)
     box = ik.CollisionGeometry.box(*g["box"])
@@ -651,10 +651,12 @@ def test_fixed_base_hands_are_answered_clean(name, pose_given):
     g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
     model = ik.get_hand_model(hand, box)
     res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO if pose_given else None, fingers=fingers)
-    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT")
+    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT", ik.REACH_SOLVER_NAME)
     assert res.success and res.collision_checked and res.solver in solvers, (res.solver, res.reason)
     if pose_given:
         np.testing.assert_allclose(res.X_WO, X_WO, atol=1e-9)
+    else:  # the box's lowest point (its support along gravity) above the floor
+        assert float(res.X_WO[2, 3]) - box.support(g_O) >= hand.floor - 1e-9
     (d_obj, link), d_self = _coal_distances(hand, model, res, box)
     assert d_obj >= -PENETRATION_TOLERANCE_M, link
     assert d_self >= -PENETRATION_TOLERANCE_M
@@ -845,7 +847,8 @@ def test_the_jacobian_stage_keeps_a_free_object_above_its_bound(monkeypatch):
 def test_a_seeded_fixed_base_with_the_object_free_is_answered_by_the_stage(name):
     """A fixed-base hand choosing the object's pose: seeded with a clean configuration whose tips are the
     targets (the search's case), the Jacobian stage answers near the seed (solver "LM"), verified by
-    Pinocchio FK with the object above the floor; unseeded, the program (SNOPT) answers."""
+    Pinocchio FK with the object above the floor; unseeded (from the nominal posture) the answer is
+    verified alike."""
     hand = load_hand(name)
     model = ik.get_hand_model(hand)
     pm = torques.get_pinocchio_model(hand)
@@ -874,4 +877,9 @@ def test_a_seeded_fixed_base_with_the_object_free_is_answered_by_the_stage(name)
         lowest = float(seeded.X_WO[2, 3]) - float(np.max(p @ g))  # the contacts' lowest point
         assert lowest >= hand.floor - 1e-9
     unseeded = ik.solve_ik(model, p, n, g, fingers=fingers)
-    assert unseeded.solver in ("SNOPT", "IPOPT")
+    assert unseeded.success, unseeded.reason
+    errs, att = independent_check(hand, unseeded, p, n, g)
+    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+    _within_limits(hand, unseeded.q)
+    if hand.floor is not None:
+        assert float(unseeded.X_WO[2, 3]) - float(np.max(p @ g)) >= hand.floor - 1e-9

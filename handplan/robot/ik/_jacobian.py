@@ -14,7 +14,8 @@ The attitude holds by construction: the object's rotation is R_WO = R_z(ψ) R0 w
 R_WO g_O = −ẑ_W whatever ψ. The variables are the independent hand joints, a floating palm's pose (a
 world-frame increment (δp, δω), applied as p_B += δp, R_WB ← exp([δω]×) R_WB), and for a fixed-base hand
 whose object is free the object's yaw ψ and position (the position pinned when ``p_WO`` is given; nothing
-of the object is free when its pose is fixed). Joint limits are kept by projection: a step is clipped to
+of the object is free when its pose is fixed; a free object's height kept at or above the task's bound,
+the floor's, by projection as a joint's). Joint limits are kept by projection: a step is clipped to
 the box, and a joint held at a bound that the step pushes past it is frozen for that step. A mimic joint
 is no variable: it follows its parent, whose bounds are narrowed so that the child stays within its own.
 

@@ -311,24 +311,20 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     exactly as they would without this stage). A separable hand with the object fixed is solved one
     finger at a time (:func:`_reach_per_finger`).
 
-    For a floating hand, and for a fixed-base hand whose object position is given (``X_WO_fixed`` or
-    ``p_WO``; the yaw may stay free). A fixed-base hand that also chooses where the object is gets the
-    stage's first start only, and only from a caller's ``q_seed`` (the search's sampled configuration
-    that nearly touches these contacts; the object kept above the floor): the stage has no posture cost,
-    and from random starts, with the object's position free, it lands wherever the tips fit (a Panda
-    answer put the object 6 cm above the floor instead of 80 cm), valid but far from both the seed and
-    the nominal posture the program's posture cost prefers. Unseeded, such a hand goes to the program.
+    Every hand: a floating one (its object's pose fixed), a fixed base with the object's position given,
+    and a fixed base that chooses where the object is (its yaw and position move, the height kept above
+    the floor by projection). The stage has no posture cost; from the first start (the nominal posture
+    with the object fitted to its tips, or the caller's ``q_seed``) and three restarts (the default
+    budget's first ones perturb the joints by at most 0.3 of their ranges), its answers stay about as
+    near the nominal posture as the program's (bench_ik's targets, the object free:
+    the UR5's joints 0.45 rad rms from nominal in median against SNOPT's 0.35, the G1's 0.40 against 0.33,
+    the object's height distributed alike).
     """
-    starts = min(REACH_STARTS, task.restarts + 1)
-    if not model.hand.floating and not _object_position_pinned(model, task):
-        if not task.seeded:
-            return
-        starts = 1
     if model.separable and task.object_fixed:
         yield from _reach_per_finger(model, task, x0)
         return
     rng: np.random.Generator | None = None  # made for the first restart (~20 us; most solves need none)
-    for k in range(starts):
+    for k in range(min(REACH_STARTS, task.restarts + 1)):
         if k > 0 and rng is None:
             rng = np.random.default_rng((REACH_RNG_STREAM, task.seed))
         x = x0 if rng is None else _restart_start(model, task, x0, rng, k)
@@ -371,12 +367,6 @@ def _reach_per_finger(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
             yield _Candidate(
                 True, q.copy(), x0, rnd, "Jacobian stage, one finger at a time", REACH_SOLVER_NAME, check
             )
-
-
-def _object_position_pinned(model: DrakeHandModel, task: _Task) -> bool:
-    """The object's position is given: its three position bounds are equal."""
-    i = model.object_q[4:]
-    return bool(np.all(task.lower[i] == task.upper[i]))
 
 
 def _per_finger_candidates(

@@ -78,7 +78,6 @@ class _Task:
     restarts: int
     seed: int  # of solve_ik's restarts: the program's draw from default_rng(seed), the Jacobian stage's
     resolves: int | None = None  # collision re-solves allowed (None: one per configuration that penetrates)
-    seeded: bool = False  # the first start is the caller's q_seed (not the nominal posture)
     _rng: np.random.Generator | None = None
     _Qg: tuple[Array, Array, Array] | None = None
 

@@ -130,7 +130,6 @@ def solve_ik(
             int(restarts),
             int(seed),
             None if resolves is None else int(resolves),
-            q_seed is not None,
         )
         x0 = _place(model, x0, X_WO0, task)
 
