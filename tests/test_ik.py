@@ -883,3 +883,47 @@ def test_a_seeded_fixed_base_with_the_object_free_is_answered_by_the_stage(name)
     _within_limits(hand, unseeded.q)
     if hand.floor is not None:
         assert float(unseeded.X_WO[2, 3]) - float(np.max(p @ g)) >= hand.floor - 1e-9
+
+
+def test_a_clean_configuration_whose_tip_misses_is_passed_over(monkeypatch):
+    """A clean configuration whose finger's own tip geometry does not touch the object is no answer: the
+    search goes on to the next configuration (here the first clean one is reported as 2 mm off, the next
+    as touching: the answer is another configuration, verified as any), and when every clean one misses,
+    the result fails naming the finger."""
+    from handplan.robot.ik import _restarts
+
+    g = KNOWN_GRASPS["allegro_right"]
+    hand = load_hand("allegro_right")
+    box = ik.CollisionGeometry.box(*g["box"])
+    X_WO = _pose(g["X_WO"])
+    fingers = list(g["contacts"])
+    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
+    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
+    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    model = ik.get_hand_model(hand, box)
+    plain = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers)
+    assert plain.success, plain.reason
+    measured = []
+    real_gaps = _restarts.tip_gaps
+
+    def first_misses(model_, q, fingers_, max_distance):
+        gaps = real_gaps(model_, q, fingers_, max_distance)
+        measured.append(q.copy())
+        return gaps if len(measured) > 1 else {f: 2e-3 for f in gaps}
+
+    monkeypatch.setattr(_restarts, "tip_gaps", first_misses)
+    res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers)
+    assert res.success, res.reason
+    assert len(measured) >= 2
+    assert max(abs(res.q[j] - plain.q[j]) for j in plain.q) > 1e-6  # not the configuration passed over
+    errs, att = independent_check(hand, res, p, n, g_O)
+    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+    (d_obj, link), d_self = _coal_distances(hand, model, res, box)
+    assert d_obj >= -PENETRATION_TOLERANCE_M and d_self >= -PENETRATION_TOLERANCE_M
+
+    monkeypatch.setattr(_restarts, "tip_gaps", lambda m, q, f, d: {x: 2e-3 for x in f})
+    from handplan.robot.ik import solve as solve_module
+
+    monkeypatch.setattr(solve_module, "tip_gaps", lambda m, q, f, d: {x: 2e-3 for x in f})
+    never = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers, restarts=2)
+    assert not never.success and "own tip geometry does not touch the object" in never.reason

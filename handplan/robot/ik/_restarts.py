@@ -23,7 +23,13 @@ from handplan.robot.ik._jacobian import REACH_SOLVER_NAME, _wxyz, reach
 from handplan.robot.ik._push import PUSH_MAX_DEPTH_M, push_out
 from handplan.robot.ik._resolve import _collision_solve
 from handplan.robot.ik._task import _Check, _check, _solve_program, _Task
-from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, Clearance
+from handplan.robot.ik.clearance import (
+    PENETRATION_TOLERANCE_M,
+    TIP_GAP_REPORT_M,
+    TIP_GAP_TOLERANCE_M,
+    Clearance,
+    tip_gaps,
+)
 from handplan.robot.ik.result import PAD_ANGLE_TOLERANCE_RAD
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -134,6 +140,7 @@ class _Search:
     clearance: Clearance | None = None  # of q, when measured with every pair (the report's)
     solver: str = ""  # what produced q: REACH_SOLVER_NAME for the Jacobian stage, "" for the program's solver
     check: _Check | None = None  # q's forward-kinematics verification, when already made
+    touching: bool = False  # every finger's own tip geometry measured touching the object at its contact
 
 
 @dataclass(frozen=True)
@@ -164,7 +171,10 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     restarts to one optimum), from that restart's perturbed start instead. When the re-solve fails too,
     the search goes on to its next restart. ``task.resolves`` caps the re-solves of the whole call (None:
     no cap); past it, configurations that penetrate are only measured. The floor a fixed base stands on
-    is one of the pairs measured and bounded (:class:`~handplan.robot.ik.model.DrakeHandModel`).
+    is one of the pairs measured and bounded (:class:`~handplan.robot.ik.model.DrakeHandModel`). A clean
+    configuration is the answer only when each finger's own tip geometry touches the object at its contact
+    (within ``TIP_GAP_TOLERANCE_M``, :func:`~handplan.robot.ik.clearance.tip_gaps`); one whose tip sphere
+    sticks out of the fingertip is passed over, and returned only when nothing else is found.
     """
     closest: Array | None = None
     best: tuple[float, Array, str] | None = None  # (depth [m], q, solver) of the least deep one reached
@@ -177,6 +187,23 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
     seen: list[Array] = []  # configurations reached that penetrated
     used, how, reached = 0, "", 0
     resolves_left = math.inf if task.resolves is None else int(task.resolves)  # collision re-solves
+    untouched: _Search | None = None  # the first clean configuration whose tip geometry misses the object
+
+    def touching(found: _Search) -> _Search | None:
+        """``found`` when each finger's own tip geometry touches the object at its contact, else None.
+
+        A clean configuration whose tip sphere sticks out of a fingertip's geometry (the planned contact
+        is not where the finger touches) is no answer: the search goes on, and keeps the first such one
+        for solve_ik's reason when nothing else is found.
+        """
+        nonlocal untouched
+        if not model.object_geometry_ids:
+            return found
+        gaps = tip_gaps(model, found.q, task.fingers, TIP_GAP_REPORT_M)
+        if all(d <= TIP_GAP_TOLERANCE_M for d in gaps.values()):
+            return replace(found, touching=True)
+        untouched = untouched or found
+        return None
 
     def resolve(cand: _Candidate) -> _Search | None:
         """Re-solve a Jacobian-stage configuration with its pairs bounded; the clean result or None."""
@@ -189,7 +216,7 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
         if _check(model, q_col, task).ok:
             depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
             if depth_col <= PENETRATION_TOLERANCE_M:
-                return _Search(True, q_col, cand.used, cand.how, reached)
+                return touching(_Search(True, q_col, cand.used, cand.how, reached))
             if best is None or depth_col < best[0]:
                 best = (depth_col, q_col, "")
         return None
@@ -210,15 +237,21 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
         clearance = model.clearance(q, task.fingers)  # all pairs: most first solutions are the answer
         depth = clearance.depth_m
         if depth <= PENETRATION_TOLERANCE_M:
-            return _Search(True, q, used, how, reached, clearance, cand.solver, cand.check)
+            if found := touching(_Search(True, q, used, how, reached, clearance, cand.solver, cand.check)):
+                return found
+            continue
         if solver == REACH_SOLVER_NAME and collision and depth <= PUSH_MAX_DEPTH_M:
             # the push first (~2 ms, a small QP a round): out of the object with the tips kept; verified as
             # any answer is
             q_push = push_out(model, task, q)
             if q_push is not None and (check_push := _check(model, q_push, task)).ok:
                 clearance_push = model.clearance(q_push, task.fingers)
-                if clearance_push.depth_m <= PENETRATION_TOLERANCE_M:
-                    return _Search(True, q_push, used, how, reached, clearance_push, solver, check_push)
+                if clearance_push.depth_m <= PENETRATION_TOLERANCE_M and (
+                    found := touching(
+                        _Search(True, q_push, used, how, reached, clearance_push, solver, check_push)
+                    )
+                ):
+                    return found
         if solver == REACH_SOLVER_NAME:
             if collision and not resolved_reach and depth <= SHALLOW_DEPTH_M:
                 resolved_reach = True
@@ -233,12 +266,16 @@ def _solve_clean(model: DrakeHandModel, task: _Task, x0: Array, collision: bool)
             q_col = _collision_solve(model, task, cand.start if again else q, q)
             if _check(model, q_col, task).ok:
                 depth_col = model.clearance(q_col, task.fingers, 0.0).depth_m
-                if depth_col <= PENETRATION_TOLERANCE_M:
-                    return _Search(True, q_col, used, how, reached)
+                if depth_col <= PENETRATION_TOLERANCE_M and (
+                    found := touching(_Search(True, q_col, used, how, reached))
+                ):
+                    return found
                 if depth_col < depth:
                     q, depth, solver = q_col, depth_col, ""
         if best is None or depth < best[0]:
             best = (depth, q, solver)
+    if untouched is not None:  # clean, but a tip misses: solve_ik's touch check names the finger
+        return untouched
     if best is not None:
         return _Search(False, best[1], used, how, reached, None, best[2])
     return _Search(False, x0 if closest is None else closest, used, how, 0)

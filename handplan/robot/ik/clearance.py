@@ -38,6 +38,7 @@ PENETRATION_TOLERANCE_M = 1e-3  # a verified configuration has no geometry deepe
 # ... and each contacting finger's own tip geometry is no farther than this from the object: the planned
 # contact (the tip sphere, or a pad) must be where the finger's real geometry touches [m]
 TIP_GAP_TOLERANCE_M = 1e-3
+TIP_GAP_REPORT_M = 0.005  # tip-object pairs farther than this are not measured for the touch check [m]
 REPORT_NEAR_DISTANCE_M = 0.02  # a report's distances: pairs nearer than this first, the rest if needed [m]
 # A pair whose box bound is within this of the nearest distance found is still measured: covers the
 # rounding of the boxes' kinematics and of Drake's distance (its convex-mesh distances are iterative) [m].

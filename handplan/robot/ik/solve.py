@@ -15,7 +15,13 @@ from handplan.errors import GraspError
 from handplan.robot.ik._jacobian import _wxyz
 from handplan.robot.ik._restarts import DEFAULT_RESTARTS, _fit_object_pose, _place, _Search, _solve_clean
 from handplan.robot.ik._task import _angle_to_down, _Check, _check, _check_inputs, _Task
-from handplan.robot.ik.clearance import PENETRATION_TOLERANCE_M, TIP_GAP_TOLERANCE_M, Clearance, tip_gaps
+from handplan.robot.ik.clearance import (
+    PENETRATION_TOLERANCE_M,
+    TIP_GAP_REPORT_M,
+    TIP_GAP_TOLERANCE_M,
+    Clearance,
+    tip_gaps,
+)
 from handplan.robot.ik.floor import fixed_object_reason, object_depth
 from handplan.robot.ik.model import DrakeHandModel
 from handplan.robot.ik.result import ATTITUDE_TOLERANCE_RAD, TIP_TOLERANCE_M, IKResult
@@ -25,7 +31,6 @@ __all__ = ["solve_ik"]
 Array = NDArray[np.float64]
 
 
-TIP_GAP_REPORT_M = 0.005  # tip-object pairs farther than this are not measured for the touch check [m]
 OVERLAP_SCREEN_MARGIN_M = (
     1e-9  # the tip-overlap screen's margin over rounding (a pair this near is measured) [m]
 )
@@ -146,7 +151,7 @@ def solve_ik(
         clearance = search.clearance or model.clearance(q, fingers_t)  # every pair, for the report
         success = search.ok and check.ok and clearance.clean
         reason = refused or ("" if success else _search_failure_reason(search, check, clearance, collision))
-        if success and model.object_geometry_ids:
+        if success and model.object_geometry_ids and not search.touching:
             # the planned contact must be where the finger's own geometry touches: a tip sphere that sticks
             # out of the fingertip's hull touches the object where the real finger does not
             gaps = tip_gaps(model, q, fingers_t, TIP_GAP_REPORT_M)
