@@ -113,14 +113,14 @@ def test_the_scene_opens_with_the_hand_filling_the_view(renders):
 
 
 DROP_FRACTION = (
-    0.25  # of the friction the pinch's forces need: far below it, the box falls out (test_simulate)
+    0.1  # of the friction the pinch's forces need: far below it, the box falls out (test_simulate)
 )
 ANIMATION_SETTLE_MS = 1500  # into the 3 s animation: the box has fallen ≥ 10 cm by then [ms]
 MOVED_SHARE = 0.01  # of the centre crop's pixels that must differ once the box has left it [-]
 
 
 def test_the_simulation_plays_in_the_scene_with_no_console_errors(browser, tmp_path):
-    """A pinch simulated at a quarter of the friction its forces need drops the box: the animated scene, 1.5 s after it
+    """A pinch simulated at a tenth of the friction its forces need drops the box: the animated scene, 1.5 s after it
     loads, no longer shows the box where the static scene draws it, and neither page logs an error."""
     import dataclasses
 

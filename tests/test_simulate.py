@@ -45,12 +45,18 @@ FORCE_TOL_WEIGHTS = 0.05  # steady simulated force within this many object weigh
 EQUILIBRIUM_TOL_WEIGHTS = 0.02  # Σ steady forces balance the weight within this many weights [-]
 AMPLE_MU = 1.6  # twice the Panda pinch's μ = 0.8 (without margins its forces sat on the cone edge)
 SCANT_MU = 0.2  # a quarter of it
+SCANT_FRACTION = 0.1  # of the friction a plan's forces need: far below it, the object slides out
 
 
 def scant_mu(result: PlanResult) -> float:
-    """SCANT_MU, or a quarter of the friction the plan's forces need (their largest ‖f_t‖ / f_n) if less."""
+    """SCANT_MU, or a tenth of the friction the plan's forces need (their largest ‖f_t‖ / f_n) if less.
+
+    A quarter is not always enough to drop a pinch: the Panda's box, pinched 3 cm from its end, slid 27 mm
+    and hung from its end edge between the pads at μ = 0.15 (the gripper's posture from the Jacobian
+    stage); at a tenth it falls 3.9 m in 1 s.
+    """
     need = max(result.friction["friction_use"]) * result.margins["mu_plan"]
-    return min(SCANT_MU, need / 4)
+    return min(SCANT_MU, SCANT_FRACTION * need)
 
 
 @functools.cache
@@ -101,7 +107,7 @@ def test_a_held_grasp_passes_hold():
 
 def test_friction_far_below_the_plans_need_drops_the_object():
     result = planned("panda_pinch")  # a pinch: friction carries the weight
-    # the friction the plan's forces need (their largest ‖f_t‖ / f_n), and a quarter of it: a pinch that
+    # the friction the plan's forces need (their largest ‖f_t‖ / f_n), and a tenth of it: a pinch that
     # hangs below its line squeezes harder than the least-force one that stood on it (core/pinch.py)
     held = simulate(result, mu=AMPLE_MU, duration_s=1.0).test("hold")
     dropped = simulate(result, mu=scant_mu(result), duration_s=1.0).test("hold")
