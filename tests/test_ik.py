@@ -634,13 +634,9 @@ def test_jacobian_stage_keeps_joints_at_their_limits():
     assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
 
 
-@pytest.mark.parametrize("pose_given", [True, False])
-@pytest.mark.parametrize("name", ["panda", "trifinger"])
-def test_fixed_base_hands_are_answered_clean(name, pose_given):
-    """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
-    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, the object
-    moves and stays above the floor. Either answer is clean and verified independently (coal distances,
-    Pinocchio FK)."""
+def _known_grasp(name):
+    """tests/data/known_grasps.yaml's grasp of ``name``: (hand, box, model with the box, X_WO, fingers,
+    p_OC, n_O, g_O)."""
     g = KNOWN_GRASPS[name]
     hand = load_hand(name)
     box = ik.CollisionGeometry.box(*g["box"])
@@ -649,7 +645,17 @@ def test_fixed_base_hands_are_answered_clean(name, pose_given):
     p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
     n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
     g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
-    model = ik.get_hand_model(hand, box)
+    return hand, box, ik.get_hand_model(hand, box), X_WO, fingers, p, n, g_O
+
+
+@pytest.mark.parametrize("pose_given", [True, False])
+@pytest.mark.parametrize("name", ["panda", "trifinger"])
+def test_fixed_base_hands_are_answered_clean(name, pose_given):
+    """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
+    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, the object
+    moves and stays above the floor. Either answer is clean and verified independently (coal distances,
+    Pinocchio FK)."""
+    hand, box, model, X_WO, fingers, p, n, g_O = _known_grasp(name)
     res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO if pose_given else None, fingers=fingers)
     solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT", ik.REACH_SOLVER_NAME)
     assert res.success and res.collision_checked and res.solver in solvers, (res.solver, res.reason)
@@ -762,22 +768,12 @@ def test_the_push_keeps_the_tips_and_never_goes_deeper(monkeypatch):
     assert len(clean) >= len(seen) / 2 and max(clean) > ik.PENETRATION_TOLERANCE_M
 
 
-def test_the_check_holds_a_free_object_above_the_floor(monkeypatch):
-    """A fixed-base hand's free object is bounded above the floor (its lowest point, at this attitude, on
-    z = floor): the FK check that every answer passes rejects a configuration with the object moved below
-    that bound, whatever the tips do, and accepts the answer itself."""
-    from handplan.robot.ik import _task
+def _panda_free_object_solve(monkeypatch):
+    """The Panda's known box grasp solved with the object free: (hand, box, model, p, g_O, result, task),
+    the task as solve_ik handed it to the search (its bounds: the object above the floor)."""
     from handplan.robot.ik import solve as solve_module
 
-    hand = load_hand("panda")
-    g = KNOWN_GRASPS["panda"]
-    box = ik.CollisionGeometry.box(*g["box"])
-    model = ik.get_hand_model(hand, box)
-    X_WO = _pose(g["X_WO"])
-    fingers = list(g["contacts"])
-    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
-    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
-    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    hand, box, model, _, fingers, p, n, g_O = _known_grasp("panda")
     seen = {}
     solve_clean = solve_module._solve_clean
 
@@ -788,7 +784,16 @@ def test_the_check_holds_a_free_object_above_the_floor(monkeypatch):
     monkeypatch.setattr(solve_module, "_solve_clean", keep_task)
     res = ik.solve_ik(model, p, n, g_O, fingers=fingers)
     assert res.success, res.reason
-    task = seen["task"]
+    return hand, box, model, p, g_O, res, seen["task"]
+
+
+def test_the_check_holds_a_free_object_above_the_floor(monkeypatch):
+    """A fixed-base hand's free object is bounded above the floor (its lowest point, at this attitude, on
+    z = floor): the FK check that every answer passes rejects a configuration with the object moved below
+    that bound, whatever the tips do, and accepts the answer itself."""
+    from handplan.robot.ik import _task
+
+    hand, box, model, p, g_O, res, task = _panda_free_object_solve(monkeypatch)
     iz = model.object_q[6]
     lowest = hand.floor + box.support(g_O)  # the box's lowest point at the floor
     assert task.lower[iz] == pytest.approx(max(lowest, float(np.max(p @ g_O)) + hand.floor))
@@ -806,28 +811,8 @@ def test_the_jacobian_stage_keeps_a_free_object_above_its_bound(monkeypatch):
     the task's bound (the floor's) by projection, from a start below it, and what converges passes the FK
     check (tips, attitude, limits, the object's bound)."""
     from handplan.robot.ik import _jacobian, _task
-    from handplan.robot.ik import solve as solve_module
 
-    hand = load_hand("panda")
-    g = KNOWN_GRASPS["panda"]
-    box = ik.CollisionGeometry.box(*g["box"])
-    model = ik.get_hand_model(hand, box)
-    X_WO = _pose(g["X_WO"])
-    fingers = list(g["contacts"])
-    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
-    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
-    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
-    seen = {}
-    solve_clean = solve_module._solve_clean
-
-    def keep_task(model_, task, x0, collision):
-        seen["task"] = task
-        return solve_clean(model_, task, x0, collision)
-
-    monkeypatch.setattr(solve_module, "_solve_clean", keep_task)
-    res = ik.solve_ik(model, p, n, g_O, fingers=fingers)
-    assert res.success, res.reason
-    task = seen["task"]
+    hand, box, model, p, g_O, res, task = _panda_free_object_solve(monkeypatch)
     iz = model.object_q[6]
     q = model.q_full(res.q)
     q[model.object_q[4:]] = res.X_WO[:3, 3]
@@ -892,15 +877,7 @@ def test_a_clean_configuration_whose_tip_misses_is_passed_over(monkeypatch):
     the result fails naming the finger."""
     from handplan.robot.ik import _restarts
 
-    g = KNOWN_GRASPS["allegro_right"]
-    hand = load_hand("allegro_right")
-    box = ik.CollisionGeometry.box(*g["box"])
-    X_WO = _pose(g["X_WO"])
-    fingers = list(g["contacts"])
-    p = np.array([g["contacts"][f]["p_O"] for f in fingers], dtype=float)
-    n = np.array([g["contacts"][f]["n_O"] for f in fingers], dtype=float)
-    g_O = X_WO[:3, :3].T @ np.array([0.0, 0.0, -1.0])
-    model = ik.get_hand_model(hand, box)
+    hand, box, model, X_WO, fingers, p, n, g_O = _known_grasp("allegro_right")
     plain = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers)
     assert plain.success, plain.reason
     measured = []
