@@ -3,12 +3,12 @@
     .venv/bin/python benchmarks/bench_search.py [--smoke] [--hands ability_left dex3_left ...]
 
 Verified means plan() ok (IK with the collision check, torques within limits, forces pushing inside the
-cones) and the configuration checked free of penetration. Warm: each hand's Drake model, Pinocchio model
-and sampled workspace are built by a first search (of another seed), then one search for K grasps is
-timed, force-closure candidates first (the default) and, for three or more fingers, in the ε
-estimate's order alone (``closure_first=False``). The baseline draws random contact sets on the surface
-(one point per finger, uniform by area) and runs each through the full plan() with the same options,
-counting the verified ones per second. One core.
+cones) and the configuration checked free of penetration. Warm: the compiled kernels loaded (friction's
+and IK's ``warm_up``), each hand's Drake model, Pinocchio model and sampled workspace built by a first
+search (of another seed), then one search for K grasps is timed, force-closure candidates first (the
+default) and, for three or more fingers, in the ε estimate's order alone (``closure_first=False``). The
+baseline draws random contact sets on the surface (one point per finger, uniform by area) and runs each
+through the full plan() with the same options, counting the verified ones per second. One core.
 """
 
 from __future__ import annotations
@@ -53,6 +53,11 @@ def _verified(result) -> bool:
 def _search_rate(
     hand: str, obj: dict, mu: float, top: int, closure_first: bool = True
 ) -> tuple[float, int, dict]:
+    from handplan.core.friction import warm_up as warm_friction
+    from handplan.robot.ik import warm_up as warm_ik
+
+    warm_friction()  # every compiled kernel loaded from numba's cache (a warm search's first call of a
+    warm_ik()  # kernel its warm-up did not reach took ~40 ms of the timed search's 400)
     search(hand, obj, mu=mu, top=2, seed=99)  # warm: models and workspace
     t0 = time.perf_counter()
     r = search(hand, obj, mu=mu, top=top, seed=0, closure_first=closure_first)

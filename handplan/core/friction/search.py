@@ -424,3 +424,7 @@ def warm_up() -> None:
     optimal_attitude_friction(grasp, 0.8)
     planar = Grasp([[0.03, 0.0], [-0.03, 0.01]], [[1.0, 0.0], [-1.0, 0.0]], mass=0.2)
     optimal_attitude_friction(planar, 0.8)
+    # one warm-started solve at a direction (the tangent ascent's Python steps call it alone)
+    ev = Evaluator(ConeProblem.build(grasp, 0.8, None, None), "auto")
+    ev.cost(np.array([0.0, 0.0, -1.0]))
+    ev.cost(np.array([0.0, 0.1, -1.0]) / math.hypot(0.1, 1.0))

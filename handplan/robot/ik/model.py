@@ -88,6 +88,9 @@ class DrakeHandModel:
         AddMultibodyPlantSceneGraph = _drake("multibody.plant").AddMultibodyPlantSceneGraph
         SpatialInertia = _drake("multibody.tree").SpatialInertia
         DiagramBuilder = _drake("systems.framework").DiagramBuilder
+        # the program's and the collision re-solve's constraints: imported with the model (~30 ms), not in
+        # the middle of the first solve that needs one
+        _drake("multibody.inverse_kinematics")
 
         self.hand = hand
         self.geometry = geometry
