@@ -5,7 +5,8 @@
 Verified means plan() ok (IK with the collision check, torques within limits, forces pushing inside the
 cones) and the configuration checked free of penetration. Warm: the compiled kernels loaded (friction's
 and IK's ``warm_up``), each hand's Drake model, Pinocchio model and sampled workspace built by a first
-search (of another seed), then one search for K grasps is timed, force-closure candidates first (the
+search (of another seed), then one search for K grasps per seed (0, 1, 2; the smoke run seed 0 alone) is
+timed and the rate is the grasps found over the summed wall time, force-closure candidates first (the
 default) and, for three or more fingers, in the ε estimate's order alone (``closure_first=False``). The
 baseline draws random contact sets on the surface (one point per finger, uniform by area) and runs each
 through the full plan() with the same options, counting the verified ones per second. One core.
@@ -32,6 +33,7 @@ from handplan.run.planner import plan  # noqa: E402
 from handplan.run.search import DEFAULT_IK_RESTARTS, default_fingers, search  # noqa: E402
 
 TARGET_RATE = 50.0  # verified grasps/s on one core (BODex: 49.8/s on an RTX 3090)
+SEEDS = (0, 1, 2)  # one timed search per seed (a single ~0.4 s search varied by ±15 % from run to run)
 # each hand's example object (examples/jobs) and friction, and a mesh of similar size
 CASES = {
     "allegro_right": ({"shape": "box", "size": [0.06, 0.06, 0.06], "mass": 0.2}, 0.8, (0.03, 0.08)),
@@ -51,20 +53,24 @@ def _verified(result) -> bool:
 
 
 def _search_rate(
-    hand: str, obj: dict, mu: float, top: int, closure_first: bool = True
-) -> tuple[float, int, dict]:
+    hand: str, obj: dict, mu: float, top: int, closure_first: bool = True, seeds: tuple[int, ...] = SEEDS
+) -> tuple[float, int]:
+    """Verified grasps per second over one search per seed (grasps found / their summed wall time), found."""
     from handplan.core.friction import warm_up as warm_friction
     from handplan.robot.ik import warm_up as warm_ik
 
     warm_friction()  # every compiled kernel loaded from numba's cache (a warm search's first call of a
     warm_ik()  # kernel its warm-up did not reach took ~40 ms of the timed search's 400)
     search(hand, obj, mu=mu, top=2, seed=99)  # warm: models and workspace
-    t0 = time.perf_counter()
-    r = search(hand, obj, mu=mu, top=top, seed=0, closure_first=closure_first)
-    dt = time.perf_counter() - t0
-    if not all(_verified(g.result) for g in r.grasps):
-        raise AssertionError(f"search returned an unverified grasp for {hand}")
-    return len(r.grasps) / dt, len(r.grasps), r.funnel
+    found, dt = 0, 0.0
+    for seed in seeds:
+        t0 = time.perf_counter()
+        r = search(hand, obj, mu=mu, top=top, seed=seed, closure_first=closure_first)
+        dt += time.perf_counter() - t0
+        if not all(_verified(g.result) for g in r.grasps):
+            raise AssertionError(f"search returned an unverified grasp for {hand}")
+        found += len(r.grasps)
+    return found / dt, found
 
 
 def _baseline_rate(
@@ -113,12 +119,14 @@ def run(smoke: bool = False, hands: list[str] | None = None) -> list[dict]:
             for label, obj, closure_first in cases:
                 if not closure_first and hand == "panda":
                     continue  # two fingers: the order is the ε estimate's anyway
-                rate, found, _ = _search_rate(hand, obj, mu, top, closure_first)
+                seeds = SEEDS[:1] if smoke else SEEDS
+                rate, found = _search_rate(hand, obj, mu, top, closure_first, seeds)
                 base, base_ok = _baseline_rate(hand, obj, mu, count, rng)
                 rows.append(
                     {
-                        "benchmark": f"search {hand}, {label} [verified grasps/s] ({found}/{top} found; "
-                        f"baseline {base_ok}/{count} random contact sets verified)",
+                        "benchmark": f"search {hand}, {label} [verified grasps/s] ({found}/{top * len(seeds)} "
+                        f"found in {len(seeds)} search(es), seeds {seeds[0]}–{seeds[-1]}; baseline "
+                        f"{base_ok}/{count} random contact sets verified)",
                         "ours": rate,
                         "baseline": base,
                         "ratio": rate / base if base > 0 else None,
