@@ -249,11 +249,18 @@ class ConeProblem:
 
 
 def unbalanced_reason(grasp: Grasp, g: Array, moment: float) -> str:
-    """Why two contacts cannot hold gravity direction g: its moment about the contact line (units of m g·L)."""
-    axis = np.cross(grasp.contacts[0], grasp.contacts[1])
-    axis_txt = np.round(axis / max(np.linalg.norm(axis), 1e-300), 6).tolist()
+    """Why two contacts cannot hold gravity direction g: its moment about the contact line (units of m g·L).
+
+    On Python floats (a pinch's disturbance check names ~24 of its 26 pushes so: numpy's cross, norm and
+    round on 3-vectors took ~60 µs a reason, 12 % of a Panda search).
+    """
+    (ax, ay, az), (bx, by, bz) = grasp.contacts[0].tolist(), grasp.contacts[1].tolist()
+    axis = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+    size = max(math.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2), 1e-300)
+    axis_txt = [round(a / size, 6) + 0.0 for a in axis]  # + 0.0: no "-0.0"
+    g_txt = [round(x, 6) + 0.0 for x in np.asarray(g, dtype=float).tolist()]
     return (
-        f"two contacts cannot hold gravity_dir {np.round(g, 6).tolist()}: gravity has a moment "
+        f"two contacts cannot hold gravity_dir {g_txt}: gravity has a moment "
         f"about the contact line ({abs(moment):.3g} in units of m g·L); only directions "
         f"perpendicular to {axis_txt} can be balanced"
     )

@@ -344,8 +344,7 @@ def solve_loads(
         min_normal_force: optional least normal force [N], a scalar or (n,) (the shifted cones).
         stop_at_infeasible: return at the first load no forces hold (its solution last, its reason the
             prepared problem's, not solved again; an unbalanced pinch moment, solver "equilibrium check",
-            does not stop, and keeps the prepared problem's reason too): a screen that only asks whether
-            all are held.
+            does not stop): a screen that only asks whether all are held.
 
     Returns:
         One :class:`FrictionSolution` per load (up to the first infeasible one with
@@ -382,7 +381,7 @@ def solve_loads(
             )  # fmt: skip
             continue
         g = load / size
-        if not stop_at_infeasible and status[k] == kernels().UNBALANCED:
+        if status[k] == kernels().UNBALANCED:
             moment = -float(g @ prob.y_arr[: grasp.dim])  # of the load as its own grasp's unit gravity
             if abs(moment) > EQUILIBRIUM_TOL:  # what that grasp's solve would find first, and say
                 reason = unbalanced_reason(grasp, g, moment)
