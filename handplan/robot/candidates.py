@@ -565,10 +565,10 @@ def generate_candidates(
             np.linalg.norm(off - np.einsum("mi,mi->m", off, a_O)[:, None] * a_O, axis=1) <= PAD_OFFSET_MAX_M
         )
     for i, P in tip_T.items():  # the tip's geometry, not only its sphere, touches the face
-        rows = np.flatnonzero(good)  # only the candidates still standing (a mesh tip has ~1000 points)
-        R_BT = np.asarray(ws.R_BT)[S[rows, cols[i]], cols[i]]
-        u_T = np.einsum("mji,mjk,mk->mi", R_BT, R[rows], -nrm[rows, i])  # contact direction in T
-        good[rows] = tip_excess(P, u_T, r) <= TIP_EXCESS_MAX_M
+        alive = np.flatnonzero(good)  # only the candidates still standing (a mesh tip has ~1000 points)
+        R_BT = np.asarray(ws.R_BT)[S[alive, cols[i]], cols[i]]
+        u_T = np.einsum("mji,mjk,mk->mi", R_BT, R[alive], -nrm[alive, i])  # contact direction in T
+        good[alive] = tip_excess(P, u_T, r) <= TIP_EXCESS_MAX_M
     targets = C + r * nrm
     if n > 1:
         good &= _pairwise_tip_distances(targets).min(axis=1) >= 2.0 * r + TIP_CLEARANCE_M
