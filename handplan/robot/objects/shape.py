@@ -245,7 +245,7 @@ class Shape(ABC):
             names = list(names)
             if len(names) != len(P):
                 raise ObjectError(f"names has {len(names)} entries {names!r} but p_OC has {len(P)} contacts")
-        d = self._sd(P)  # (n,)
+        S, n, d = self._closest(P)  # (n, 3), (n, 3), (n,): one pass where the shape has one (a mesh: 2 queries)
         bad = np.flatnonzero(np.abs(d) > tol)
         if bad.size:
             lines = []
@@ -259,8 +259,6 @@ class Shape(ABC):
             raise ObjectError(
                 "; ".join(lines) + f"; contacts must lie within tol = {tol / M_PER_MM:.1f} mm of the surface"
             )
-        S = self._project(P)  # (n, 3)
-        n = self._normal(S)  # (n, 3)
         return _readonly(S), _readonly(n)
 
     @property
