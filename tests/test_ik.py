@@ -652,12 +652,12 @@ def _known_grasp(name):
 @pytest.mark.parametrize("name", ["panda", "trifinger"])
 def test_fixed_base_hands_are_answered_clean(name, pose_given):
     """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
-    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, the object
-    moves and stays above the floor. Either answer is clean and verified independently (coal distances,
-    Pinocchio FK)."""
+    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, from the
+    program (its posture cost keeps the arm near its nominal posture), the object above the floor. Either
+    answer is clean and verified independently (coal distances, Pinocchio FK)."""
     hand, box, model, X_WO, fingers, p, n, g_O = _known_grasp(name)
     res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO if pose_given else None, fingers=fingers)
-    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT", ik.REACH_SOLVER_NAME)
+    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT")
     assert res.success and res.collision_checked and res.solver in solvers, (res.solver, res.reason)
     if pose_given:
         np.testing.assert_allclose(res.X_WO, X_WO, atol=1e-9)
@@ -804,70 +804,6 @@ def test_the_check_holds_a_free_object_above_the_floor(monkeypatch):
     below[iz] = task.lower[iz] - 1e-3
     check = _task._check(model, below, task)
     assert check.joint_violation == pytest.approx(1e-3, rel=1e-6) and not check.ok
-
-
-def test_the_jacobian_stage_keeps_a_free_object_above_its_bound(monkeypatch):
-    """With a fixed-base hand's object free, the stage moves the object too: its height is kept at or above
-    the task's bound (the floor's) by projection, from a start below it, and what converges passes the FK
-    check (tips, attitude, limits, the object's bound)."""
-    from handplan.robot.ik import _jacobian, _task
-
-    hand, box, model, p, g_O, res, task = _panda_free_object_solve(monkeypatch)
-    iz = model.object_q[6]
-    q = model.q_full(res.q)
-    q[model.object_q[4:]] = res.X_WO[:3, 3]
-    for lift in (0.0, 0.03, 0.08):  # the bound at the answer's height, then above it: the hand must follow
-        bounded = _task._Task(**{**task.__dict__, "lower": task.lower.copy()})
-        bounded.lower[iz] = q[iz] + lift
-        start = q.copy()
-        start[iz] = bounded.lower[iz] - 0.05  # a start below the bound
-        converged, q_lm = _jacobian.reach(model, bounded, start)
-        assert q_lm[iz] >= bounded.lower[iz] - 1e-12
-        if converged:
-            assert _task._check(model, q_lm, bounded).ok
-        assert converged or lift > 0.0  # at the answer's own height it converges
-
-
-@pytest.mark.parametrize("name", ["panda", "ur5_allegro"])
-def test_a_seeded_fixed_base_with_the_object_free_is_answered_by_the_stage(name):
-    """A fixed-base hand choosing the object's pose: seeded with a clean configuration whose tips are the
-    targets (the search's case), the Jacobian stage answers near the seed (solver "LM"), verified by
-    Pinocchio FK with the object above the floor; unseeded (from the nominal posture) the answer is
-    verified alike."""
-    hand = load_hand(name)
-    model = ik.get_hand_model(hand)
-    pm = torques.get_pinocchio_model(hand)
-    rng = np.random.default_rng(31)
-    fingers = well_posed_fingers(hand)
-    q = random_clean_q(hand, rng)
-    X_WB = np.asarray(hand.X_WB, dtype=float)
-    pin.framesForwardKinematics(pm.model, pm.data, pm.q_vector(q, X_WB))
-    tips_W = np.array([pm.data.oMf[pm.tip_frame_ids[f]].translation for f in fingers])
-    R_WO = _random_rotation(rng)
-    p_WO = tips_W.mean(axis=0)
-    n = rng.normal(size=tips_W.shape)
-    n /= np.linalg.norm(n, axis=1)[:, None]
-    for i, f in enumerate(fingers):  # a flat pad faces its contact: n = −pad normal
-        if f in hand.pad_normals:
-            n[i] = -R_WO.T @ pm.data.oMf[pm.tip_frame_ids[f]].rotation @ hand.pad_normals[f]
-    p = (tips_W - p_WO) @ R_WO - hand.tip_radius * n
-    g = R_WO.T @ np.array([0.0, 0.0, -1.0])
-    seeded = ik.solve_ik(model, p, n, g, fingers=fingers, q_seed=q)
-    assert seeded.success and seeded.solver == ik.REACH_SOLVER_NAME, (seeded.solver, seeded.reason)
-    errs, att = independent_check(hand, seeded, p, n, g)
-    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
-    _within_limits(hand, seeded.q)
-    assert max(abs(seeded.q[j] - q[j]) for j in q) < 0.5  # near the seed (the start is an exact answer)
-    if hand.floor is not None:
-        lowest = float(seeded.X_WO[2, 3]) - float(np.max(p @ g))  # the contacts' lowest point
-        assert lowest >= hand.floor - 1e-9
-    unseeded = ik.solve_ik(model, p, n, g, fingers=fingers)
-    assert unseeded.success, unseeded.reason
-    errs, att = independent_check(hand, unseeded, p, n, g)
-    assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
-    _within_limits(hand, unseeded.q)
-    if hand.floor is not None:
-        assert float(unseeded.X_WO[2, 3]) - float(np.max(p @ g)) >= hand.floor - 1e-9
 
 
 def test_a_clean_configuration_whose_tip_misses_is_passed_over(monkeypatch):

@@ -14,8 +14,7 @@ The attitude holds by construction: the object's rotation is R_WO = R_z(ψ) R0 w
 R_WO g_O = −ẑ_W whatever ψ. The variables are the independent hand joints, a floating palm's pose (a
 world-frame increment (δp, δω), applied as p_B += δp, R_WB ← exp([δω]×) R_WB), and for a fixed-base hand
 whose object is free the object's yaw ψ and position (the position pinned when ``p_WO`` is given; nothing
-of the object is free when its pose is fixed; a free object's height kept at or above the task's bound,
-the floor's, by projection as a joint's). Joint limits are kept by projection: a step is clipped to
+of the object is free when its pose is fixed). Joint limits are kept by projection: a step is clipped to
 the box, and a joint held at a bound that the step pushes past it is frozen for that step. A mimic joint
 is no variable: it follows its parent, whose bounds are narrowed so that the child stays within its own.
 
@@ -210,7 +209,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
     ``q`` is x with the hand joints, a floating palm and a free object moved; the object keeps R_WO =
     R_z(ψ) R0. The caller verifies it with Drake (the stage's own convergence is not the promise).
     """
-    from handplan.robot.ik._reach_kernel import P_OBJECT_Z_MIN, reach_q
+    from handplan.robot.ik._reach_kernel import reach_q
 
     rm = reach_model(model)
     if not rm.supported:
@@ -223,10 +222,6 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         targets = np.array([task.tips[i] if f is None else task.pad(f) for i, f in pads])
     else:
         targets = np.ascontiguousarray(task.tips)
-    prm = _PARAMS
-    if pos_free and math.isfinite(z_min := float(task.lower[model.object_q[6]])):
-        prm = _PARAMS.copy()  # the object above the floor a fixed base stands on
-        prm[P_OBJECT_Z_MIN] = z_min
     converged, q = reach_q(
         rm.pl_R,
         rm.pl_p,
@@ -251,7 +246,7 @@ def reach(model: DrakeHandModel, task: _Task, x: Array) -> tuple[bool, Array]:
         pos_free,
         np.ascontiguousarray(task.R0),
         targets,
-        prm,
+        _PARAMS,
     )
     return bool(converged), q
 
@@ -299,7 +294,6 @@ _PARAMS = np.array(  # the kernel's prm, in its P_* order
         MAX_REJECTED_STEPS,
         STALL_ITERATIONS,
         BOUND_TOLERANCE,
-        -math.inf,  # a free object's lowest height: set per task (reach)
     ],
     dtype=float,
 )

@@ -32,20 +32,9 @@ from handplan.core._jit import jit as _jit
 REVOLUTE, PRISMATIC = 0, 1  # joint kinds
 
 # indices into prm (tolerances come from Python so that a changed constant never leaves a stale kernel)
-(
-    P_TOL2,
-    P_MAX_IT,
-    P_BIAS,
-    P_NU0,
-    P_SHRINK,
-    P_GROW,
-    P_NU_MIN,
-    P_NU_MAX,
-    P_MAX_REJECT,
-    P_STALL,
-    P_BOUND,
-    P_OBJECT_Z_MIN,  # a free object's lowest height [m] (−inf: none), kept by projection like a joint bound
-) = range(12)
+P_TOL2, P_MAX_IT, P_BIAS, P_NU0, P_SHRINK, P_GROW, P_NU_MIN, P_NU_MAX, P_MAX_REJECT, P_STALL, P_BOUND = range(
+    11
+)
 
 
 @_jit
@@ -379,13 +368,9 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
     y = np.empty(n)
     dz = np.empty(n_vars)
     held = np.zeros(k, dtype=np.bool_)
-    z_col = n_vars - 1  # a free object's height: the last variable (pos_free)
-    z_min = prm[P_OBJECT_Z_MIN]
     jcol = _coupling_columns(C)
     z = np.minimum(np.maximum(z0.copy(), lower), upper)
     R_WB, p_WB, psi, p_WO = R_WB0.copy(), p_WB0.copy(), psi0, p_WO0.copy()
-    if pos_free and p_WO[2] < z_min:
-        p_WO[2] = z_min
     z_t, R_t, p_t, pO_t = np.empty(k), R_WB0.copy(), p_WB0.copy(), p_WO0.copy()
     _evaluate(
         pl_R,
@@ -430,7 +415,6 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
         lam = nu * (E + prm[P_BIAS])
         Jf[:, :] = J
         held[:] = False
-        held_z = False
         for rep in range(2):  # the second pass freezes the joints the first step pushes past a bound
             _damped_step(Jf, r, lam, L, y, dz)
             if rep == 1:
@@ -443,10 +427,6 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
                     held[j] = True
                     any_held = True
                     Jf[:, j] = 0.0
-            if pos_free and p_WO[2] <= z_min + prm[P_BOUND] and dz[z_col] < 0.0:
-                held_z = True
-                any_held = True
-                Jf[:, z_col] = 0.0
             if not any_held:
                 break
         for j in range(k):  # the step, projected on the box (NaN passes, as np.minimum/np.maximum)
@@ -472,10 +452,6 @@ def reach_kernel(  # noqa: ANN202, PLR0913, PLR0915
         if pos_free:
             for d in range(3):
                 pO_t[d] = p_WO[d] + dz[col + d]
-            if held_z:
-                pO_t[2] = p_WO[2]
-            if pO_t[2] < z_min:
-                pO_t[2] = z_min
         _evaluate(
             pl_R,
             pl_p,

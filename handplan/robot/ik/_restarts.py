@@ -348,15 +348,16 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     exactly as they would without this stage). A separable hand with the object fixed is solved one
     finger at a time (:func:`_reach_per_finger`).
 
-    Every hand: a floating one (its object's pose fixed), a fixed base with the object's position given,
-    and a fixed base that chooses where the object is (its yaw and position move, the height kept above
-    the floor by projection). The stage has no posture cost; from the first start (the nominal posture
-    with the object fitted to its tips, or the caller's ``q_seed``) and three restarts (the default
-    budget's first ones perturb the joints by at most 0.3 of their ranges), its answers stay about as
-    near the nominal posture as the program's (bench_ik's targets, the object free:
-    the UR5's joints 0.45 rad rms from nominal in median against SNOPT's 0.35, the G1's 0.40 against 0.33,
-    the object's height distributed alike).
+    For a floating hand, and for a fixed-base hand whose object position is given (``X_WO_fixed`` or
+    ``p_WO``; the yaw may stay free). A fixed-base hand that also chooses where the object is goes to the
+    program, whose posture cost keeps the arm near its nominal posture: the stage has none, and its answers
+    from the search's sampled configurations sit wherever those samples were. Measured (Panda searches,
+    30 plans of `benchmarks/bench_passrate.py`, the stage serving the free object): 6 of its 19 answers left
+    the arm unable to lift the object 5.5 cm (objects held up to 1.01 m high, at the top of the arm's
+    reach), none of SNOPT's 11; the Panda's searches were 20 % faster for it.
     """
+    if not model.hand.floating and not _object_position_pinned(model, task):
+        return
     if model.separable and task.object_fixed:
         yield from _reach_per_finger(model, task, x0)
         return
@@ -404,6 +405,12 @@ def _reach_per_finger(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
             yield _Candidate(
                 True, q.copy(), x0, rnd, "Jacobian stage, one finger at a time", REACH_SOLVER_NAME, check
             )
+
+
+def _object_position_pinned(model: DrakeHandModel, task: _Task) -> bool:
+    """The object's position is given: its three position bounds are equal."""
+    i = model.object_q[4:]
+    return bool(np.all(task.lower[i] == task.upper[i]))
 
 
 def _per_finger_candidates(
