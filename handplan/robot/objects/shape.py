@@ -245,9 +245,8 @@ class Shape(ABC):
             names = list(names)
             if len(names) != len(P):
                 raise ObjectError(f"names has {len(names)} entries {names!r} but p_OC has {len(P)} contacts")
-        S, n, d = self._closest(
-            P
-        )  # (n, 3), (n, 3), (n,): one pass where the shape has one (a mesh: 2 queries)
+        # (n, 3), (n, 3), (n,): one pass where the shape has one (a mesh: 2 queries)
+        S, n, d = self._closest(P)
         bad = np.flatnonzero(np.abs(d) > tol)
         if bad.size:
             lines = []
