@@ -51,9 +51,9 @@ SCANT_FRACTION = 0.1  # of the friction a plan's forces need: far below it, the 
 def scant_mu(result: PlanResult) -> float:
     """SCANT_MU, or a tenth of the friction the plan's forces need (their largest ‖f_t‖ / f_n) if less.
 
-    A quarter is not always enough to drop a pinch: the Panda's box, pinched 3 cm from its end, slid 27 mm
-    and hung from its end edge between the pads at μ = 0.15 (the gripper's posture from the Jacobian
-    stage); at a tenth it falls 3.9 m in 1 s.
+    A quarter is not always enough to drop a pinch: in another gripper posture (a Jacobian-stage answer,
+    tried for fixed bases and reverted) the Panda's box, pinched 3 cm from its end, slid 27 mm and hung from
+    its end edge between the pads at μ = 0.15; at a tenth it fell 3.9 m in 1 s.
     """
     need = max(result.friction["friction_use"]) * result.margins["mu_plan"]
     return min(SCANT_MU, SCANT_FRACTION * need)
