@@ -652,12 +652,12 @@ def _known_grasp(name):
 @pytest.mark.parametrize("name", ["panda", "trifinger"])
 def test_fixed_base_hands_are_answered_clean(name, pose_given):
     """A known clean grasp of a box (tests/data/known_grasps.yaml). With the object's pose given, a
-    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, from the
-    program (its posture cost keeps the arm near its nominal posture), the object above the floor. Either
-    answer is clean and verified independently (coal distances, Pinocchio FK)."""
+    fixed-base hand's answer comes from the Jacobian stage and keeps the pose; with it free, the object
+    moves and stays above the floor. Either answer is clean and verified independently (coal distances,
+    Pinocchio FK)."""
     hand, box, model, X_WO, fingers, p, n, g_O = _known_grasp(name)
     res = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO if pose_given else None, fingers=fingers)
-    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT")
+    solvers = (ik.REACH_SOLVER_NAME,) if pose_given else ("SNOPT", "IPOPT", ik.REACH_SOLVER_NAME)
     assert res.success and res.collision_checked and res.solver in solvers, (res.solver, res.reason)
     if pose_given:
         np.testing.assert_allclose(res.X_WO, X_WO, atol=1e-9)
@@ -840,3 +840,32 @@ def test_a_clean_configuration_whose_tip_misses_is_passed_over(monkeypatch):
     monkeypatch.setattr(solve_module, "tip_gaps", lambda m, q, f, d: {x: 2e-3 for x in f})
     never = ik.solve_ik(model, p, n, g_O, X_WO_fixed=X_WO, fingers=fingers, restarts=2)
     assert not never.success and "own tip geometry does not touch the object" in never.reason
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5_allegro"])
+def test_a_fixed_base_choosing_the_object_pose_starts_the_stage_at_its_nominal_posture(name):
+    """A fixed-base hand with the object free: the Jacobian stage starts at the nominal posture whatever
+    q_seed says (its answers from sampled configurations sat where the samples were, at the top of a
+    Panda's reach), so two seeds the stage answers from give the same configuration; each answer is
+    verified by Pinocchio FK, in its limits, the object above the floor."""
+    hand = load_hand(name)
+    model = ik.get_hand_model(hand)
+    rng = np.random.default_rng(31)
+    fingers = well_posed_fingers(hand)
+    answered = 0
+    for _ in range(6):
+        p, n, g, _ = make_target(hand, rng, fingers)
+        seeds = [random_clean_q(hand, rng) for _ in range(2)]
+        res = [ik.solve_ik(model, p, n, g, fingers=fingers, q_seed=q) for q in seeds]
+        for r in res:
+            assert r.success, r.reason
+            errs, att = independent_check(hand, r, p, n, g)
+            assert errs.max() <= ik.TIP_TOLERANCE_M and att <= ik.ATTITUDE_TOLERANCE_RAD
+            _within_limits(hand, r.q)
+            if hand.floor is not None:
+                assert float(r.X_WO[2, 3]) - float(np.max(p @ g)) >= hand.floor - 1e-9
+        if all(r.solver == ik.REACH_SOLVER_NAME for r in res):
+            answered += 1
+            assert max(abs(res[0].q[j] - res[1].q[j]) for j in res[0].q) < 1e-9
+            np.testing.assert_allclose(res[0].X_WO, res[1].X_WO, atol=1e-12)
+    assert answered >= 1  # the stage answers some of them

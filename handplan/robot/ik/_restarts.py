@@ -348,16 +348,15 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     exactly as they would without this stage). A separable hand with the object fixed is solved one
     finger at a time (:func:`_reach_per_finger`).
 
-    For a floating hand, and for a fixed-base hand whose object position is given (``X_WO_fixed`` or
-    ``p_WO``; the yaw may stay free). A fixed-base hand that also chooses where the object is goes to the
-    program, whose posture cost keeps the arm near its nominal posture: the stage has none, and its answers
-    from the search's sampled configurations sit wherever those samples were. Measured (Panda searches,
-    30 plans of `benchmarks/bench_passrate.py`, the stage serving the free object): 6 of its 19 answers left
-    the arm unable to lift the object 5.5 cm (objects held up to 1.01 m high, at the top of the arm's
-    reach), none of SNOPT's 11; the Panda's searches were 20 % faster for it.
+    A fixed-base hand that also chooses where the object is starts the stage at its nominal posture with
+    the object fitted to the nominal tips (:func:`_nominal_start`), whatever the caller's ``q_seed``: the
+    stage has no posture cost, and from the search's sampled configurations its answers sat wherever the
+    samples were (Panda, 30 plans of `benchmarks/bench_passrate.py`: 6 of its 19 answers left the arm
+    unable to lift the object 5.5 cm, objects held up to 1.01 m high; from the nominal start 1 of 21, and
+    none of SNOPT's 11 and 9). The program's restarts still start from ``q_seed``.
     """
     if not model.hand.floating and not _object_position_pinned(model, task):
-        return
+        task, x0 = _nominal_start(model, task)
     if model.separable and task.object_fixed:
         yield from _reach_per_finger(model, task, x0)
         return
@@ -405,6 +404,19 @@ def _reach_per_finger(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
             yield _Candidate(
                 True, q.copy(), x0, rnd, "Jacobian stage, one finger at a time", REACH_SOLVER_NAME, check
             )
+
+
+def _nominal_start(model: DrakeHandModel, task: _Task) -> tuple[_Task, Array]:
+    """(task, x0) for the stage from the nominal posture, the object placed to fit its tips.
+
+    The object's yaw and position fit the nominal tips (its height kept above the floor), and the task's
+    first object guess is that pose (the stage's restarts turn it), so nothing of the stage depends on
+    the caller's ``q_seed``.
+    """
+    x = model.q_nominal.copy()
+    X_WO = _fit_object_pose(model, task.fingers, task.tips, task.R0, x)
+    X_WO[2, 3] = max(X_WO[2, 3], task.lower[model.object_q[6]])
+    return replace(task, X_WO0=X_WO), _place(model, x, X_WO, task)
 
 
 def _object_position_pinned(model: DrakeHandModel, task: _Task) -> bool:
