@@ -27,11 +27,11 @@ The Jacobian stage (``_jacobian``, compiled in ``_reach_kernel``) comes first: a
 solve of the same tips and pads by the hand's joint tree (Pinocchio's placements and axes), the
 attitude exact by construction (R_WO = R_z(ψ) R0), joint limits kept by projection and mimic joints
 following their parents, from the first attempt's start and up to three restarts (its own random
-stream); ~0.02–0.04 ms a start. It serves a floating hand and a fixed-base hand whose object position is
-given (``X_WO_fixed``, or ``p_WO`` with the yaw free; a separable one, the TriFinger, with the pose fixed is
-solved one finger at a time, each finger from up to 32 starts of its own joints); a fixed base that
-chooses where the object is goes to the program, whose posture cost keeps the arm near its nominal
-posture. What it reaches is verified and measured exactly as below; a clean one is the
+stream); ~0.02–0.04 ms a start. It serves every hand: a separable one (the TriFinger) with the object's
+pose fixed is solved one finger at a time, each finger from up to 32 starts of its own joints; a fixed
+base that chooses where the object is moves the object's yaw and position too, the stage started at the
+nominal posture with the object fitted to its tips (not at ``q_seed``: the stage has no posture cost).
+What it reaches is verified and measured exactly as below; a clean one is the
 answer (``solver`` "LM"). With the object's pose fixed (and a hand not solved finger by finger), one
 that penetrates is handed to the collision re-solve (SNOPT) once: at once when it is at most 5 mm
 inside, else the least deep after the stage's other starts. Then, or when it reaches nothing, the

@@ -352,8 +352,8 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     the object fitted to the nominal tips (:func:`_nominal_start`), whatever the caller's ``q_seed``: the
     stage has no posture cost, and from the search's sampled configurations its answers sat wherever the
     samples were (Panda, 30 plans of `benchmarks/bench_passrate.py`: 6 of its 19 answers left the arm
-    unable to lift the object 5.5 cm, objects held up to 1.01 m high; from the nominal start 1 of 21, and
-    none of SNOPT's 11 and 9). The program's restarts still start from ``q_seed``.
+    unable to lift the object 5.5 cm, objects held up to 1.01 m high; from the nominal start none of its
+    21, nor of SNOPT's 11 and 9). The program's restarts still start from ``q_seed``.
     """
     if not model.hand.floating and not _object_position_pinned(model, task):
         task, x0 = _nominal_start(model, task)
