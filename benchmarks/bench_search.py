@@ -56,12 +56,7 @@ def _search_rate(
     hand: str, obj: dict, mu: float, top: int, closure_first: bool = True, seeds: tuple[int, ...] = SEEDS
 ) -> tuple[float, int]:
     """Verified grasps per second over one search per seed (grasps found / their summed wall time), found."""
-    from handplan.core.friction import warm_up as warm_friction
-    from handplan.robot.ik import warm_up as warm_ik
-
-    warm_friction()  # every compiled kernel loaded from numba's cache (a warm search's first call of a
-    warm_ik()  # kernel its warm-up did not reach took ~40 ms of the timed search's 400)
-    search(hand, obj, mu=mu, top=2, seed=99)  # warm: models and workspace
+    search(hand, obj, mu=mu, top=2, seed=99)  # warm: models and workspace (the kernels: run())
     found, dt = 0, 0.0
     for seed in seeds:
         t0 = time.perf_counter()
@@ -97,6 +92,11 @@ def _baseline_rate(
 
 def run(smoke: bool = False, hands: list[str] | None = None) -> list[dict]:
     """Rows for benchmarks/run.py, for ``hands`` (default: every hand of CASES, in its order)."""
+    from handplan.core.friction import warm_up as warm_friction
+    from handplan.robot.ik import warm_up as warm_ik
+
+    warm_friction()  # every compiled kernel loaded from numba's cache (a warm search's first call of a
+    warm_ik()  # kernel its warm-up did not reach took ~40 ms of the timed search's 400)
     top = 3 if smoke else 20
     count = 10 if smoke else 60
     rng = np.random.default_rng(7)

@@ -202,8 +202,8 @@ def test_floating_hand_fixes_the_object_position():
 def test_fixed_object_pose_per_finger_on_trifinger():
     """With X_WO given, the TriFinger's independent fingers are solved each on its own: the Jacobian stage
     keeps each finger from the start that reached it, the program solves them one at a time. Targets at
-    the edge of the workspace (fingers nearly straight, up to 35 cm out) are among these 12: before the
-    fingers were merged across starts, about one in five such targets failed (47 of 60, seed 0)."""
+    the edge of the workspace (fingers nearly straight, up to 35 cm out) are among these 12: with SNOPT's
+    per-finger solves alone (before the stage served fixed bases) 2 of them failed."""
     hand = load_hand("trifinger")
     model = ik.get_hand_model(hand)
     assert model.separable

@@ -355,7 +355,8 @@ def _reach_candidates(model: DrakeHandModel, task: _Task, x0: Array) -> Iterator
     unable to lift the object 5.5 cm, objects held up to 1.01 m high; from the nominal start none of its
     21, nor of SNOPT's 11 and 9). The program's restarts still start from ``q_seed``.
     """
-    if not model.hand.floating and not _object_position_pinned(model, task):
+    nominal = np.array_equal(x0[model.hand_q], model.q_nominal[model.hand_q])  # solve_ik fitted it there
+    if not (model.hand.floating or nominal or _object_position_pinned(model, task)):
         task, x0 = _nominal_start(model, task)
     if model.separable and task.object_fixed:
         yield from _reach_per_finger(model, task, x0)
